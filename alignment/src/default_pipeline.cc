@@ -82,9 +82,19 @@ Eigen::Isometry3d Compose(const PreparedMap& scene, const PreparedMap& model,
   return R_ls.inverse() * T_ls_lm * R_lm;
 }
 
-bool SamePose(const Eigen::Isometry3d& a, const Eigen::Isometry3d& b, const VerifyParams& p) {
+// Two poses are the same hypothesis when they differ by little rotation and put the model's
+// centroid at nearly the same place. Measured at the frame origin instead, a few tenths of a
+// degree of tilt on a map 200 m from its origin would make the same overlap "distinct".
+bool SamePose(const Eigen::Isometry3d& a, const Eigen::Isometry3d& b,
+              const Eigen::Vector3d& model_centroid, const VerifyParams& p) {
   return RotationErrorDeg(a, b) < p.distinct_rotation_deg &&
-         TranslationError(a, b) < p.distinct_translation;
+         (a * model_centroid - b * model_centroid).norm() < p.distinct_translation;
+}
+
+Eigen::Vector3d Centroid(const std::vector<Eigen::Vector3f>& points) {
+  Eigen::Vector3d sum = Eigen::Vector3d::Zero();
+  for (const auto& p : points) sum += p.cast<double>();
+  return points.empty() ? sum : Eigen::Vector3d(sum / static_cast<double>(points.size()));
 }
 
 }  // namespace
@@ -150,19 +160,28 @@ AlignResult RunDefaultPipeline(const octomap::OcTree& scene_tree, const octomap:
   }
   result.scores["hypotheses"] = static_cast<double>(peaks.size());
 
-  // 4. height per peak.
+  // 4. height per peak: each yaw peak becomes one candidate per height peak.
   context.Report("height", 0.5);
-  std::vector<Candidate> candidates(peaks.size());
+  std::vector<Candidate> candidates;
   {
     StageTimer timer(result, "height");
-    const HeightSearcher heights(scene.points_level, scene.working_resolution);
-    const std::vector<Eigen::Vector3f> sub = Subsample(model.points_level, 20000);
+    const HeightSearcher heights(scene.points_level, scene.normals_level, scene.working_resolution,
+                                 params.height);
     for (size_t i = 0; i < peaks.size(); ++i) {
-      candidates[i].peak = peaks[i];
-      candidates[i].rank = static_cast<int>(i);
-      double support = 0;
-      candidates[i].dz = heights.Search(sub, peaks[i].yaw, peaks[i].translation, &support);
+      for (const HeightPeak& h : heights.Search(model.points_level, model.normals_level,
+                                                peaks[i].yaw, peaks[i].translation)) {
+        Candidate c;
+        c.peak = peaks[i];
+        c.rank = static_cast<int>(i);
+        c.dz = h.dz;
+        candidates.push_back(std::move(c));
+      }
     }
+  }
+  result.scores["candidates"] = static_cast<double>(candidates.size());
+  if (candidates.empty()) {
+    result.reason = "no yaw hypothesis puts the model over a scene column (no height found)";
+    return result;
   }
   if (context.OutOfTime()) return out_of_time("height");
 
@@ -220,9 +239,10 @@ AlignResult RunDefaultPipeline(const octomap::OcTree& scene_tree, const octomap:
     return result;
   }
   const Candidate& best = *passing.front();
+  const Eigen::Vector3d model_centroid = Centroid(model.points);
   const Candidate* second = nullptr;
   for (size_t i = 1; i < passing.size(); ++i) {
-    if (!SamePose(passing[i]->T_scene_model, best.T_scene_model, params.verify)) {
+    if (!SamePose(passing[i]->T_scene_model, best.T_scene_model, model_centroid, params.verify)) {
       second = passing[i];
       break;
     }
@@ -239,8 +259,8 @@ AlignResult RunDefaultPipeline(const octomap::OcTree& scene_tree, const octomap:
     why << "ambiguous: two distinct poses pass verification (scores " << best.verification.score
         << " and " << second->verification.score << ", "
         << RotationErrorDeg(best.T_scene_model, second->T_scene_model) << " deg / "
-        << TranslationError(best.T_scene_model, second->T_scene_model) << " m apart; margin "
-        << params.verify.margin << ")";
+        << (best.T_scene_model * model_centroid - second->T_scene_model * model_centroid).norm()
+        << " m apart at the model centroid; margin " << params.verify.margin << ")";
     result.reason = why.str();
     return result;
   }
@@ -259,7 +279,7 @@ AlignResult RunDefaultPipeline(const octomap::OcTree& scene_tree, const octomap:
     if (fine.ok) {
       const Eigen::Isometry3d T = Compose(scene, model, fine.T_target_source);
       const Verification v = verifier.Verify(scene_v, model_v, T);
-      if (v.passes && SamePose(T, T_final, params.verify)) {
+      if (v.passes && SamePose(T, T_final, model_centroid, params.verify)) {
         T_final = T;
         v_final = v;
         information = fine.translation_information;

@@ -131,6 +131,13 @@ IcpResult PointToPlaneIcp::RunLevel(const std::vector<Eigen::Vector3f>& source, 
     Eigen::Matrix<double, 6, 1> g = Eigen::Matrix<double, 6, 1>::Zero();
     const Eigen::Matrix3f R = result.T_target_source.rotation().cast<float>();
     const Eigen::Vector3f t = result.T_target_source.translation().cast<float>();
+    // The rotation is linearised about the moved source's centroid, not the frame origin: maps
+    // lie up to hundreds of metres from their origin, where a rotation about the origin is mostly
+    // a translation, the damping then favours tilting over shifting, and the pose ends up
+    // tilted by a fraction of a degree (metres at the origin).
+    Eigen::Vector3d pivot = Eigen::Vector3d::Zero();
+    for (const auto& ps : source) pivot += (R * ps + t).cast<double>();
+    if (!source.empty()) pivot /= static_cast<double>(source.size());
     Eigen::Matrix3d Htt = Eigen::Matrix3d::Zero();
     double sum_w = 0.0;
     int count = 0;
@@ -146,7 +153,7 @@ IcpResult PointToPlaneIcp::RunLevel(const std::vector<Eigen::Vector3f>& source, 
       const double u = d2 / (radius * radius);
       const double w = (1.0 - u) * (1.0 - u);  // Tukey biweight on the point distance
       Eigen::Matrix<double, 6, 1> J;
-      J.head<3>() = pd.cross(n);
+      J.head<3>() = (pd - pivot).cross(n);
       J.tail<3>() = n;
       H.noalias() += w * J * J.transpose();
       g.noalias() += w * r * J;
@@ -168,7 +175,8 @@ IcpResult PointToPlaneIcp::RunLevel(const std::vector<Eigen::Vector3f>& source, 
     Eigen::Isometry3d step = Eigen::Isometry3d::Identity();
     if (omega.norm() > 0)
       step.linear() = Eigen::AngleAxisd(omega.norm(), omega.normalized()).toRotationMatrix();
-    step.translation() = delta.tail<3>();
+    // x -> R (x - pivot) + pivot + t
+    step.translation() = pivot - step.linear() * pivot + delta.tail<3>();
     result.T_target_source = step * result.T_target_source;
     if (delta.tail<3>().norm() < params_.convergence_translation && omega.norm() < conv_rot) break;
   }

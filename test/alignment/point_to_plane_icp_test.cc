@@ -56,6 +56,26 @@ INSTANTIATE_TEST_SUITE_P(
                       MakePose(-1.5, 1.0, -1.0, Eigen::Vector3d(-0.25, 0.2, -0.15)),
                       MakePose(0.0, 0.0, 0.0, Eigen::Vector3d(0.0, 0.0, 0.2))));
 
+// Outdoor maps lie up to hundreds of metres from their frame origin. A rotation linearised about
+// the origin is then almost a translation, and ICP used to settle about 0.7 deg tilted (metres
+// of error at the origin, none visible in the overlap). The same crop moved 200 m away must
+// converge as well as at home.
+TEST(IcpConvergenceFarTest, FarFromTheOriginConvergesAsAtHome) {
+  const Transform T_source_target = MakePose(90.0, 1.0, -2.0, Eigen::Vector3d(3.0, -4.0, 0.2));
+  Problem problem = MakeProblem(T_source_target);
+  Transform far = Transform::Identity();
+  far.translation() = Eigen::Vector3d(120.0, 160.0, 0.0);
+  problem.target = Move(problem.target, far);
+  const Transform truth = far * T_source_target.inverse();
+  // Perturbed about the source frame (the crop is near its own origin).
+  const Transform initial = truth * MakePose(2.0, 0.0, 0.0, Eigen::Vector3d(0.2, -0.15, 0.3));
+  const PointToPlaneIcp icp(IcpParams{}, problem.target, problem.normals, 0.1);
+  const IcpResult result = icp.Align(problem.source, initial);
+  ASSERT_TRUE(result.ok);
+  EXPECT_LT(RotationErrorDeg(result.T_target_source, truth), 0.1);
+  EXPECT_LT(TranslationError(result.T_target_source, truth), 0.1);
+}
+
 TEST(IcpEdgeTest, NoOverlapReportsFailure) {
   const Problem problem = MakeProblem(Transform::Identity());
   const PointToPlaneIcp icp(IcpParams{}, problem.target, problem.normals, 0.1);

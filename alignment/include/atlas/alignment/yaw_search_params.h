@@ -42,12 +42,24 @@ struct CorrelationParams {
   int max_grid_side = 1024;           // cells; larger maps use a coarser cell automatically
 };
 
+// Height offset per yaw + x-y hypothesis: a vote histogram over z_scene - z_model in shared
+// columns, where horizontal surfaces count fully and everything else by other_weight.
+struct HeightParams {
+  double horizontal_normal_min_z = 0.8;  // |n_z| at least: a horizontal surface (unitless)
+  double other_weight = 0.1;             // vote weight of a wall / tree / unknown-normal point
+  int peaks = 1;                         // height hypotheses kept per yaw hypothesis (more
+                                         // let a flipped pose pass on repeated structure)
+  double min_separation = 0.5;           // metres between two kept peaks
+  double min_peak_ratio = 0.3;           // a further peak needs this share of the best's votes
+  int max_model_points = 20000;          // model points that vote (fixed stride)
+};
+
 // Point-to-plane ICP in the leveled frames, coarse to fine (thesis 8.5.4 uses point-to-point).
 struct IcpParams {
   double coarse_distance = 0.6;           // metres; correspondence radius of the first level
   double fine_distance = 0.12;            // metres; of the last level (0: 1.5 x working resolution)
   int levels = 3;                         // radius halves per level down to fine_distance
-  int max_iterations = 15;                // per level
+  int max_iterations = 30;                // per level
   int max_points = 6000;                  // model points per level (subsampled)
   double convergence_translation = 5e-4;  // metres; stop a level below this update
   double convergence_rotation_deg = 0.01;  // degrees
@@ -65,7 +77,8 @@ struct VerifyParams {
   double conflict_weight = 3.0;        // score = agree share - weight * conflict share
   double margin = 0.25;                // second distinct passing hypothesis must score below
                                        // (1 - margin) x best
-  double distinct_translation = 1.0;   // metres; hypotheses farther apart are distinct
+  double distinct_translation = 1.0;   // metres; hypotheses that put the model centroid
+                                       // farther apart are distinct
   double distinct_rotation_deg = 5.0;  // degrees
   double max_grid_cells = 80e6;        // cells of the dense verification grid (coarsened above)
   // Pinned-pose check on the accepted pose: eigenvalues of the translational block of the final
@@ -83,6 +96,7 @@ struct YawSearchParams {
   YawCloudParams cloud;      // keys "cloud.*"
   LevelingParams level;      // keys "level.*"
   CorrelationParams search;  // keys "search.*"
+  HeightParams height;       // keys "height.*"
   IcpParams icp;             // keys "icp.*"
   VerifyParams verify;       // keys "verify.*"
 };
