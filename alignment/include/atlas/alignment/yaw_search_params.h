@@ -39,7 +39,7 @@ struct CorrelationParams {
   int top_k = 10;                     // hypotheses passed on to height search / ICP / verification
   double nms_radius = 1.0;            // metres; peaks closer than this (and nms_yaw) are one
   double nms_yaw_deg = 5.0;           // degrees
-  int max_grid_side = 1024;           // cells; larger maps use a coarser cell automatically
+  int max_grid_side = 512;            // cells; larger maps use a coarser cell automatically
 };
 
 // Height offset per yaw + x-y hypothesis: a vote histogram over z_scene - z_model in shared
