@@ -14,7 +14,7 @@ ParamTable ThesisParamTable(ThesisParams& p) {
   ThesisNdtParams& ndt = p.ndt;
   ThesisBlockParams& bl = p.blocks;
   ThesisScoreParams& sc = p.scores;
-  return {
+  ParamTable table = {
       {"preprocess.crop_z", &pre.crop_z},
       {"preprocess.z_min", &pre.z_min, -kBig, kBig},
       {"preprocess.z_max", &pre.z_max, -kBig, kBig},
@@ -80,7 +80,10 @@ ParamTable ThesisParamTable(ThesisParams& p) {
       {"scores.fs1_max", &sc.fs1_max, 0.0, 1e6},
       {"scores.fs2_max", &sc.fs2_max, 0.0, 1e6},
       {"scores.min_inlier_fraction", &sc.min_inlier_fraction, 0.0, 1.0},
+      {"scores.occupancy_check", &sc.occupancy_check},
   };
+  for (ParamRef& ref : VerifyParamTable(p.verify)) table.push_back(std::move(ref));
+  return table;
 }
 
 }  // namespace atlas::alignment

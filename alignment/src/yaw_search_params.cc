@@ -2,8 +2,25 @@
 
 namespace atlas::alignment {
 
-ParamTable YawSearchParamTable(YawSearchParams& p) {
+ParamTable VerifyParamTable(VerifyParams& v) {
   return {
+      {"verify.max_points", &v.max_points, 100, 1e8},
+      {"verify.max_conflict_ratio", &v.max_conflict_ratio, 0.0, 1.0},
+      {"verify.min_overlap_fraction", &v.min_overlap_fraction, 0.0, 1.0},
+      {"verify.min_agree_voxels", &v.min_agree_voxels, 0, 1e9},
+      {"verify.conflict_weight", &v.conflict_weight, 0.0, 1e3},
+      {"verify.margin", &v.margin, 0.0, 1.0},
+      {"verify.distinct_translation", &v.distinct_translation, 0.0, 1e3},
+      {"verify.distinct_rotation_deg", &v.distinct_rotation_deg, 0.0, 180.0},
+      {"verify.max_grid_cells", &v.max_grid_cells, 1e3, 1e10},
+      {"verify.min_constraint_ratio", &v.min_constraint_ratio, 0.0, 1.0},
+      {"verify.shift_cells", &v.shift_cells, 0.0, 100.0},
+      {"verify.min_shift_drop", &v.min_shift_drop, -1.0, 1.0},
+  };
+}
+
+ParamTable YawSearchParamTable(YawSearchParams& p) {
+  ParamTable table = {
       {"cloud.working_resolution", &p.cloud.working_resolution, 0.005, 2.0},
       {"cloud.normal_radius_cells", &p.cloud.normal_radius_cells, 1.0, 10.0},
       {"cloud.min_normal_neighbours", &p.cloud.min_normal_neighbours, 3, 1000},
@@ -40,19 +57,9 @@ ParamTable YawSearchParamTable(YawSearchParams& p) {
       {"icp.damping", &p.icp.damping, 0.0, 1e3},
       {"icp.min_correspondences", &p.icp.min_correspondences, 3, 1e9},
       {"icp.final_full_resolution", &p.icp.final_full_resolution},
-      {"verify.max_points", &p.verify.max_points, 100, 1e8},
-      {"verify.max_conflict_ratio", &p.verify.max_conflict_ratio, 0.0, 1.0},
-      {"verify.min_overlap_fraction", &p.verify.min_overlap_fraction, 0.0, 1.0},
-      {"verify.min_agree_voxels", &p.verify.min_agree_voxels, 0, 1e9},
-      {"verify.conflict_weight", &p.verify.conflict_weight, 0.0, 1e3},
-      {"verify.margin", &p.verify.margin, 0.0, 1.0},
-      {"verify.distinct_translation", &p.verify.distinct_translation, 0.0, 1e3},
-      {"verify.distinct_rotation_deg", &p.verify.distinct_rotation_deg, 0.0, 180.0},
-      {"verify.max_grid_cells", &p.verify.max_grid_cells, 1e3, 1e10},
-      {"verify.min_constraint_ratio", &p.verify.min_constraint_ratio, 0.0, 1.0},
-      {"verify.shift_cells", &p.verify.shift_cells, 0.0, 100.0},
-      {"verify.min_shift_drop", &p.verify.min_shift_drop, -1.0, 1.0},
   };
+  for (ParamRef& ref : VerifyParamTable(p.verify)) table.push_back(std::move(ref));
+  return table;
 }
 
 }  // namespace atlas::alignment

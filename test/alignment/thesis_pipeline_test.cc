@@ -96,6 +96,21 @@ TEST(ThesisPipelineTest, SacIaIcpRecoversAKnownTransformOnAGeb079Pair) {
   EXPECT_LT(r.scores.at("f_s1"), ThesisScoreParams{}.fs1_max);
   EXPECT_FALSE(r.stage_seconds.empty());
   EXPECT_EQ(stages.front(), "octree_to_cloud");
+  // The selected pose also passed occupancy verification (our addition to 8.5.10).
+  EXPECT_TRUE(r.scores.count("conflict_ratio_model"));
+  EXPECT_LT(r.scores.at("conflict_ratio_model"), VerifyParams{}.max_conflict_ratio);
+  EXPECT_NE(std::find(stages.begin(), stages.end(), "occupancy_verify"), stages.end());
+
+  // The same pair with an overlap demand no pose can meet: f_s still accepts the block, the
+  // occupancy check refuses it and says so.
+  ThesisParams strict;
+  strict.verify.min_overlap_fraction = 0.99;
+  const PipelineContext quiet(300.0, 2, nullptr);
+  const AlignResult refused = RunThesisPipeline("thesis-sacia-icp", *scene, *model, strict, quiet);
+  EXPECT_FALSE(refused.success);
+  EXPECT_NE(refused.reason.find("occupancy verification refused"), std::string::npos)
+      << refused.reason;
+  EXPECT_NE(refused.reason.find("overlap too small"), std::string::npos) << refused.reason;
 }
 
 }  // namespace

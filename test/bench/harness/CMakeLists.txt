@@ -4,6 +4,7 @@
 # The harness does all file I/O itself; the library only sees octrees in memory.
 find_package(nlohmann_json REQUIRED)
 find_package(octomap REQUIRED)
+find_package(CLI11 REQUIRED)
 
 # Shared code: suite parsing, scenario generation, metrics, octree file I/O.
 add_library(atlas_bench_harness STATIC
@@ -15,12 +16,12 @@ target_link_libraries(atlas_bench_harness PUBLIC atlas_alignment nlohmann_json::
 atlas_set_warnings(atlas_bench_harness)
 
 add_executable(atlas_bench_scenarios scenarios_main.cc)
-target_link_libraries(atlas_bench_scenarios PRIVATE atlas_bench_harness)
+target_link_libraries(atlas_bench_scenarios PRIVATE atlas_bench_harness CLI11::CLI11)
 atlas_set_warnings(atlas_bench_scenarios)
 
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/align_main.cc)
   add_executable(atlas_bench_align align_main.cc)
-  target_link_libraries(atlas_bench_align PRIVATE atlas_bench_harness)
+  target_link_libraries(atlas_bench_align PRIVATE atlas_bench_harness CLI11::CLI11)
   atlas_set_warnings(atlas_bench_align)
 endif()
 

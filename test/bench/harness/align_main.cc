@@ -29,6 +29,7 @@
 
 #include "atlas/alignment/aligner.h"
 #include "atlas/alignment/aligner_params.h"
+#include "bench_cli.h"
 #include "bench_metrics.h"
 #include "bench_octree_io.h"
 #include "scenario.h"
@@ -141,12 +142,6 @@ json SummaryJson(const Summary& s) {
           {"median_trans_err_m_success", s.median_trans_err_success}};
 }
 
-void Usage() {
-  std::cerr << "usage: atlas_bench_align --scenarios DIR [--suite FILE] [--params FILE] "
-               "[--method NAME] [--threads N] [--budget SECONDS] [--filter REGEX] "
-               "[--out PREFIX]\n       atlas_bench_align --list   (methods and parameter keys)\n";
-}
-
 absl::Status ApplyValue(AlignerParams& params, const std::string& key,
                         const nlohmann::ordered_json& value) {
   if (value.is_number()) return atlas::alignment::SetAlignerParam(params, key, value.get<double>());
@@ -166,48 +161,33 @@ int main(int argc, char** argv) {
   double budget = -1.0;
   std::string command;
   for (int i = 0; i < argc; ++i) command += (i ? " " : "") + std::string(argv[i]);
-  for (int i = 1; i < argc; ++i) {
-    const std::string arg = argv[i];
-    auto value = [&]() -> std::string {
-      if (i + 1 >= argc) {
-        Usage();
-        std::exit(2);
-      }
-      return argv[++i];
-    };
-    if (arg == "--scenarios") {
-      scenarios_dir = value();
-    } else if (arg == "--suite") {
-      suite_path = value();
-    } else if (arg == "--params") {
-      params_path = value();
-    } else if (arg == "--method") {
-      method = value();
-    } else if (arg == "--threads") {
-      threads = std::stoi(value());
-    } else if (arg == "--budget") {
-      budget = std::stod(value());
-    } else if (arg == "--filter") {
-      filter = value();
-    } else if (arg == "--out") {
-      out_prefix = value();
-    } else if (arg == "--list") {
-      std::printf("methods:");
-      for (const auto& name : atlas::alignment::Aligner::MethodNames()) {
-        std::printf(" %s", name.c_str());
-      }
-      std::printf("\nparameter keys:\n");
-      for (const auto& key : atlas::alignment::AlignerParamKeys()) {
-        std::printf("  %s\n", key.c_str());
-      }
-      return 0;
-    } else {
-      Usage();
-      return 2;
+  bool list = false;
+  CLI::App app("Runs the Aligner over a generated suite and scores every pair.",
+               "atlas_bench_align");
+  app.add_option("--scenarios", scenarios_dir, "generated scenario directory");
+  app.add_option("--suite", suite_path, "suite JSON: picks and orders scenarios")
+      ->check(CLI::ExistingFile);
+  app.add_option("--params", params_path, "named parameter sets (JSON)")->check(CLI::ExistingFile);
+  app.add_option("--method", method, "alignment method (see --list)");
+  app.add_option("--threads", threads, "threads per alignment")->check(CLI::Range(1, 1024));
+  app.add_option("--budget", budget, "time budget per pair, seconds")->check(CLI::PositiveNumber);
+  app.add_option("--filter", filter, "regex on scenario names")->check(atlas::bench::RegexCheck());
+  app.add_option("--out", out_prefix, "output prefix (PREFIX.csv, .json, .summary.csv)");
+  app.add_flag("--list", list, "print the methods and parameter keys, then exit");
+  if (const int rc = atlas::bench::ParseCommandLine(app, argc, argv); rc >= 0) return rc;
+  if (list) {
+    std::printf("methods:");
+    for (const auto& name : atlas::alignment::Aligner::MethodNames()) {
+      std::printf(" %s", name.c_str());
     }
+    std::printf("\nparameter keys:\n");
+    for (const auto& key : atlas::alignment::AlignerParamKeys()) {
+      std::printf("  %s\n", key.c_str());
+    }
+    return 0;
   }
   if (scenarios_dir.empty()) {
-    Usage();
+    std::cerr << "atlas_bench_align: --scenarios is required\n" << app.help();
     return 2;
   }
 

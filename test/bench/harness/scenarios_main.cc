@@ -15,6 +15,7 @@
 #include <string>
 #include <vector>
 
+#include "bench_cli.h"
 #include "bench_octree_io.h"
 #include "scenario.h"
 
@@ -22,12 +23,6 @@ namespace {
 
 namespace fs = std::filesystem;
 using atlas::bench::ScenarioSpec;
-
-void Usage() {
-  std::cerr << "usage: atlas_bench_scenarios --suite FILE --out DIR [--filter REGEX] "
-               "[--data-dir DIR] [--dry-run]\n"
-               "       atlas_bench_scenarios --info MAP [--cell METRES]\n";
-}
 
 int Info(const std::string& path, double cell) {
   auto tree_or = atlas::bench::ReadOctreeFile(path);
@@ -89,37 +84,21 @@ int main(int argc, char** argv) {
   std::string suite_path, out_dir, filter = ".*", data_dir_override, info_map;
   double cell = 0.0;
   bool dry_run = false;
-  for (int i = 1; i < argc; ++i) {
-    const std::string arg = argv[i];
-    auto value = [&]() -> std::string {
-      if (i + 1 >= argc) {
-        Usage();
-        std::exit(2);
-      }
-      return argv[++i];
-    };
-    if (arg == "--suite") {
-      suite_path = value();
-    } else if (arg == "--out") {
-      out_dir = value();
-    } else if (arg == "--filter") {
-      filter = value();
-    } else if (arg == "--data-dir") {
-      data_dir_override = value();
-    } else if (arg == "--dry-run") {
-      dry_run = true;
-    } else if (arg == "--info") {
-      info_map = value();
-    } else if (arg == "--cell") {
-      cell = std::stod(value());
-    } else {
-      Usage();
-      return 2;
-    }
-  }
+  CLI::App app("Cuts scenario pairs out of real maps and writes them with their truth.",
+               "atlas_bench_scenarios");
+  app.add_option("--suite", suite_path, "suite JSON file")->check(CLI::ExistingFile);
+  app.add_option("--out", out_dir, "output directory (one folder per scenario)");
+  app.add_option("--filter", filter, "regex on scenario names")->check(atlas::bench::RegexCheck());
+  app.add_option("--data-dir", data_dir_override, "map directory instead of the suite's");
+  app.add_flag("--dry-run", dry_run, "print the overlaps only, write nothing");
+  app.add_option("--info", info_map, "print a map's bounds and a top view, then exit");
+  app.add_option("--cell", cell, "cell of the --info top view, metres")
+      ->check(CLI::NonNegativeNumber);
+  if (const int rc = atlas::bench::ParseCommandLine(app, argc, argv); rc >= 0) return rc;
   if (!info_map.empty()) return Info(info_map, cell);
   if (suite_path.empty() || (out_dir.empty() && !dry_run)) {
-    Usage();
+    std::cerr << "atlas_bench_scenarios: --suite and --out (or --dry-run) are required\n"
+              << app.help();
     return 2;
   }
   auto text = atlas::bench::ReadTextFile(suite_path);

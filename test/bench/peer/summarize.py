@@ -34,6 +34,49 @@ def cell(r):
                                              r["time_s"])
 
 
+def key_values(text):
+    """'a=1;b=2' (the stages and scores columns) -> {'a': 1.0, 'b': 2.0}."""
+    out = {}
+    for item in (text or "").split(";"):
+        if "=" in item:
+            k, v = item.split("=", 1)
+            try:
+                out[k] = float(v)
+            except ValueError:
+                pass
+    return out
+
+
+def median(values):
+    values = sorted(values)
+    if not values:
+        return float("nan")
+    mid = len(values) // 2
+    return values[mid] if len(values) % 2 else 0.5 * (values[mid - 1] + values[mid])
+
+
+def print_time_by_map(name, rows):
+    """How time grows with map size: per source map, medians over its pairs, by voxel count."""
+    print("\n## Time against map size, %s\n" % name)
+    print("Medians per source map over all its pairs (non-overlapping ones included).\n")
+    print("| map | res | pairs | occupied voxels, scene + model | wall s | CPU s | yaw_search s |")
+    print("|---|---|---|---|---|---|---|")
+    by_map = {}
+    for r in rows:
+        by_map.setdefault(r["map"], []).append(r)
+    table = []
+    for map_name, group in by_map.items():
+        scores = [key_values(r["scores"]) for r in group]
+        voxels = median([sc.get("occupied_scene", 0) + sc.get("occupied_model", 0)
+                         for sc in scores])
+        yaw = median([key_values(r["stages"]).get("yaw_search", 0.0) for r in group])
+        table.append((voxels, "| %s | %g m | %d | %.0f k | %.2f | %.2f | %.2f |" % (
+            map_name, group[0]["resolution"], len(group), voxels / 1000.0,
+            median([r["time_s"] for r in group]), median([r["cpu_s"] for r in group]), yaw)))
+    for _, line in sorted(table):
+        print(line)
+
+
 def main():
     p = argparse.ArgumentParser()
     p.add_argument("--ours")
@@ -90,6 +133,10 @@ def main():
         any_row = next(b[n] for b in by if n in b)
         r_text = "%.3f" % any_row["overlap"] if any_row["overlapping"] else "no match"
         print("| %s | %s | %s |" % (n, r_text, " | ".join(cell(b.get(n)) for b in by)))
+
+    for name, rows in runs:
+        if name.startswith("ours"):
+            print_time_by_map(name, rows)
 
 
 if __name__ == "__main__":

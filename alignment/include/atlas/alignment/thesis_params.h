@@ -8,6 +8,7 @@
 #pragma once
 
 #include "atlas/alignment/param_table.h"
+#include "atlas/alignment/yaw_search_params.h"
 
 namespace atlas::alignment {
 
@@ -123,6 +124,10 @@ struct ThesisScoreParams {
   double fs1_max = 0.05;             // accept when f_s1 below (also the early-stop bound), m^2
   double fs2_max = 0.05;             // accept when f_s2 below, m^2
   double min_inlier_fraction = 0.1;  // model points with a correspondence, ratio
+  // Not in the thesis: the selected hypothesis must also pass the default pipeline's occupancy
+  // verification (ThesisParams::verify), because f_s, f_s1 and f_s2 accept 180 deg flips and
+  // corridor repeats whose points lie close to scene points. false = the thesis as published.
+  bool occupancy_check = true;
 };
 
 struct ThesisParams {
@@ -136,6 +141,7 @@ struct ThesisParams {
   ThesisNdtParams ndt;                 // keys "ndt.*"
   ThesisBlockParams blocks;            // keys "blocks.*"
   ThesisScoreParams scores;            // keys "scores.*"
+  VerifyParams verify;                 // keys "verify.*" (used when scores.occupancy_check)
 };
 
 // Named references into `params` for SetAlignerParam (keys without the "thesis." prefix), e.g.

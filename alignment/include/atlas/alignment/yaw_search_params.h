@@ -104,4 +104,7 @@ struct YawSearchParams {
 // Named references into `params` for SetAlignerParam (keys without the "yaw." prefix).
 ParamTable YawSearchParamTable(YawSearchParams& params);
 
+// The "verify.*" keys alone (shared by the default pipeline and the thesis pipelines).
+ParamTable VerifyParamTable(VerifyParams& params);
+
 }  // namespace atlas::alignment
