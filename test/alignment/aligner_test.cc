@@ -110,6 +110,22 @@ TEST(AlignerTest, ThesisPairFr079T1) {
   EXPECT_DOUBLE_EQ(progress.back().second, 1.0);
 }
 
+// An outdoor 20 cm pair 150-230 m from the map origin (New College quad, 30 m shared, yaw 100
+// deg, roll 2 deg). A pose tilted by 0.7 deg here still agrees with the occupancy in the overlap
+// but is 1.8 m off at the origin, which is what ICP linearised about the origin used to return.
+TEST(AlignerTest, OutdoorPairFarFromTheOriginKeepsItsTilt) {
+  const auto map = testing::LoadTree("new_college.bt");
+  const Transform T_model_map = MakePose(100.0, 2.0, 0.0, Eigen::Vector3d(5.0, 5.0, 0.2));
+  const auto scene =
+      CropMove(*map, Box::FromCorners(Eigen::Vector3d(-14, 150, 7.5), Eigen::Vector3d(60, 227, 41)),
+               Transform::Identity());
+  const auto model =
+      CropMove(*map, Box::FromCorners(Eigen::Vector3d(30, 150, 7.5), Eigen::Vector3d(110, 227, 41)),
+               T_model_map);
+  const AlignResult result = Aligner(AlignerParams{}).Align(*scene, *model);
+  ExpectPose(result, T_model_map.inverse(), 0.3, 2 * map->getResolution());
+}
+
 TEST(AlignerTest, NonOverlappingPairIsRejected) {
   const auto scene =
       CropMove(testing::Geb079(),
