@@ -5,7 +5,7 @@
 #   ours.{csv,json,log}    atlas_bench_align results     peer.{csv,json,log}  the peer's
 #   summary.md             side-by-side summary           plot.png  error and time vs overlap
 #
-# usage: deploy/bench_align.sh [--suite public|smoke|PATH.json] [--method NAME] [--budget S]
+# usage: deploy/bench_align.sh [--suite public|smoke|holdout|PATH.json] [--method NAME] [--budget S]
 #                              [--threads N] [--params SETS.json] [--filter REGEX] [--no-peer]
 #                              [--no-ours] [--regenerate]
 # Environment: ATLAS_BUILD_DIR (default <repo>/build), ATLAS_JOBS (default 2).
@@ -33,7 +33,7 @@ while (($#)); do
   esac
 done
 case "$suite" in
-  public|smoke) suite_file="$repo/test/bench/suites/$suite.json" ;;
+  public|smoke|holdout) suite_file="$repo/test/bench/suites/$suite.json" ;;
   *) suite_file="$(cd "$(dirname "$suite")" && pwd)/$(basename "$suite")" ;;
 esac
 [[ -f "$suite_file" ]] || { echo "bench_align: no suite $suite_file" >&2; exit 2; }

@@ -7,6 +7,7 @@ Run it again after editing the table: /usr/bin/python3 make_suites.py
 """
 import json
 import os
+import random
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 
@@ -164,5 +165,39 @@ write("public", scenarios,
       "written by make_suites.py")
 write("smoke", [s for s in scenarios if s["name"] in SMOKE],
       "Quick tuning subset of public.json (same scenarios, same seeds)")
+
+
+def holdout(items, seed=2026):
+    """The public crops (file pairs and no-match pairs left out) with fresh seeded moves, noise
+    and dropout: a check that defaults tuned on public.json hold for poses they were not tuned
+    on. Moves within the public suite's ranges: any yaw, roll and pitch up to 5 deg, x-y up to
+    20 m, z up to 1 m, noise up to 2 cm, dropout up to 20 %."""
+    rng = random.Random(seed)
+    out = []
+    for s in items:
+        if s.get("kind") == "file_pair" or s.get("overlapping") is False:
+            continue
+        h = {k: v for k, v in s.items() if k not in ("noise_sigma", "dropout", "seed", "note")}
+        h["name"] = s["name"] + "_h"
+        h["move"] = {"xyz": [round(rng.uniform(-20, 20), 2), round(rng.uniform(-20, 20), 2),
+                             round(rng.uniform(-1, 1), 2)],
+                     "rpy_deg": [round(rng.uniform(-5, 5), 1), round(rng.uniform(-5, 5), 1),
+                                 round(rng.uniform(0, 360), 1)]}
+        noise = rng.choice([0.0, 0.0, 0.01, 0.02])
+        dropout = rng.choice([0.0, 0.0, 0.1, 0.2])
+        if noise:
+            h["noise_sigma"] = noise
+        if dropout:
+            h["dropout"] = dropout
+        if noise or dropout:
+            h["seed"] = rng.randrange(1, 1000)
+        h["tags"] = [t for t in s.get("tags", []) if t in ("outdoor",)] + ["holdout"]
+        out.append(h)
+    return out
+
+
+write("holdout", holdout(scenarios),
+      "Held-out poses: the public suite's overlapping crops with fresh seeded moves, noise and "
+      "dropout (written by make_suites.py); not used for tuning")
 print(len(scenarios), "public scenarios,", sum(1 for s in scenarios if s.get("overlapping") is False),
       "non-overlapping")

@@ -36,7 +36,7 @@ struct CorrelationParams {
   double free_penalty = 1.0;          // weight of model walls on scene free space (unitless)
   double reverse_free_penalty = 1.0;  // weight of scene walls on model free space (unitless)
   int peaks_per_yaw = 3;              // local maxima kept per yaw step
-  int top_k = 10;                     // hypotheses passed on to height search / ICP / verification
+  int top_k = 20;                     // hypotheses passed on to height search / ICP / verification
   double nms_radius = 1.0;            // metres; peaks closer than this (and nms_yaw) are one
   double nms_yaw_deg = 5.0;           // degrees
   int max_grid_side = 512;            // cells; larger maps use a coarser cell automatically
