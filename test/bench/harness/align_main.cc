@@ -194,12 +194,7 @@ int main(int argc, char** argv) {
   // Scenario names: the suite's order, or every generated scenario by name.
   std::vector<std::string> names;
   if (!suite_path.empty()) {
-    auto text = atlas::bench::ReadTextFile(suite_path);
-    if (!text.ok()) {
-      std::cerr << text.status() << "\n";
-      return 1;
-    }
-    auto suite = atlas::bench::ParseSuite(*text, fs::path(suite_path).parent_path().string());
+    auto suite = atlas::bench::LoadSuite(suite_path);
     if (!suite.ok()) {
       std::cerr << suite.status() << "\n";
       return 1;

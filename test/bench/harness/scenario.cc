@@ -177,6 +177,12 @@ absl::StatusOr<alignment::Transform> TransformFromJson(const json& values) {
   return T;
 }
 
+absl::StatusOr<Suite> LoadSuite(const std::string& path) {
+  absl::StatusOr<std::string> text = ReadTextFile(path);
+  if (!text.ok()) return text.status();
+  return ParseSuite(*text, std::filesystem::path(path).parent_path().string());
+}
+
 absl::StatusOr<Suite> ParseSuite(const std::string& json_text, const std::string& suite_dir) {
   json j;
   try {

@@ -76,6 +76,9 @@ struct Suite {
 // suite_dir resolves a relative "data_dir"; INVALID_ARGUMENT naming the scenario and field.
 absl::StatusOr<Suite> ParseSuite(const std::string& json_text, const std::string& suite_dir);
 
+// Reads and parses the suite file at `path` (its folder resolves a relative "data_dir").
+absl::StatusOr<Suite> LoadSuite(const std::string& path);
+
 // Crop + move + degrade one map (the generator's core, thesis section 8.8.4).
 struct CropMoveParams {
   alignment::Box box;  // crop, source frame: a voxel is kept if its source

@@ -101,12 +101,7 @@ int main(int argc, char** argv) {
               << app.help();
     return 2;
   }
-  auto text = atlas::bench::ReadTextFile(suite_path);
-  if (!text.ok()) {
-    std::cerr << text.status() << "\n";
-    return 1;
-  }
-  auto suite = atlas::bench::ParseSuite(*text, fs::path(suite_path).parent_path().string());
+  auto suite = atlas::bench::LoadSuite(suite_path);
   if (!suite.ok()) {
     std::cerr << suite.status() << "\n";
     return 1;
