@@ -85,10 +85,15 @@ Eigen::Isometry3d Compose(const PreparedMap& scene, const PreparedMap& model,
 // Two poses are the same hypothesis when they differ by little rotation and put the model's
 // centroid at nearly the same place. Measured at the frame origin instead, a few tenths of a
 // degree of tilt on a map 200 m from its origin would make the same overlap "distinct".
+double CentroidDistance(const Eigen::Isometry3d& a, const Eigen::Isometry3d& b,
+                        const Eigen::Vector3d& model_centroid) {
+  return (a * model_centroid - b * model_centroid).norm();
+}
+
 bool SamePose(const Eigen::Isometry3d& a, const Eigen::Isometry3d& b,
               const Eigen::Vector3d& model_centroid, const VerifyParams& p) {
   return RotationErrorDeg(a, b) < p.distinct_rotation_deg &&
-         (a * model_centroid - b * model_centroid).norm() < p.distinct_translation;
+         CentroidDistance(a, b, model_centroid) < p.distinct_translation;
 }
 
 Eigen::Vector3d Centroid(const std::vector<Eigen::Vector3f>& points) {
@@ -185,7 +190,7 @@ AlignResult RunDefaultPipeline(const octomap::OcTree& scene_tree, const octomap:
   }
   if (context.OutOfTime()) return out_of_time("height");
 
-  // 5-6. ICP and verification per peak, in parallel over peaks.
+  // 5-6. ICP and verification per candidate, in parallel over candidates.
   context.Report("icp", 0.6);
   const OccupancyVerifier verifier(params.verify);
   const VerifyMap scene_v{scene.grid.get(), &scene.verify_sample, scene.occupied_total};
@@ -259,7 +264,7 @@ AlignResult RunDefaultPipeline(const octomap::OcTree& scene_tree, const octomap:
     why << "ambiguous: two distinct poses pass verification (scores " << best.verification.score
         << " and " << second->verification.score << ", "
         << RotationErrorDeg(best.T_scene_model, second->T_scene_model) << " deg / "
-        << (best.T_scene_model * model_centroid - second->T_scene_model * model_centroid).norm()
+        << CentroidDistance(best.T_scene_model, second->T_scene_model, model_centroid)
         << " m apart at the model centroid; margin " << params.verify.margin << ")";
     result.reason = why.str();
     return result;
