@@ -22,12 +22,10 @@ namespace {
 struct PreparedMap {
   double resolution = 0.0;
   double working_resolution = 0.0;
-  size_t occupied_total = 0;
-  std::vector<Eigen::Vector3f> points;         // working cloud, map frame
-  std::vector<Eigen::Vector3f> normals;        // of points
-  std::vector<Eigen::Vector3f> free_samples;   // map frame
-  std::vector<Eigen::Vector3f> verify_sample;  // full-resolution occupied voxels, map frame
-  std::unique_ptr<OccupancyGrid> grid;
+  std::vector<Eigen::Vector3f> points;        // working cloud, map frame
+  std::vector<Eigen::Vector3f> normals;       // of points
+  std::vector<Eigen::Vector3f> free_samples;  // map frame
+  VerifyData verify;  // grid + sample of the full-resolution occupied voxels, map frame
   LevelingResult leveling;
   // Leveled copies (frame "level": map rotated by leveling.R_level_map).
   std::vector<Eigen::Vector3f> points_level, normals_level, free_level, verify_level;
@@ -42,16 +40,14 @@ void Prepare(const octomap::OcTree& tree, const YawSearchParams& params, int thr
       map->resolution *
       std::max(1.0, std::round(params.cloud.working_resolution / map->resolution));
   std::vector<Eigen::Vector3f> full = OccupiedVoxelCentres(tree);
-  map->occupied_total = full.size();
   map->points = VoxelDownsample(full, map->working_resolution);
-  map->verify_sample = Subsample(full, static_cast<size_t>(std::max(1, params.verify.max_points)));
+  map->verify = MakeVerifyData(tree, full, params.verify);
   full.clear();
   full.shrink_to_fit();
   map->normals =
       EstimateNormals(map->points, params.cloud.normal_radius_cells * map->working_resolution,
                       params.cloud.min_normal_neighbours, threads);
   map->free_samples = FreeSamples(tree, std::max(params.search.cell, map->working_resolution));
-  map->grid = std::make_unique<OccupancyGrid>(tree, params.verify.max_grid_cells);
   map->leveling = GravityLeveler(params.level).Estimate(map->normals);
   const Eigen::Matrix3f R = map->leveling.R_level_map.cast<float>();
   auto rotate = [&R](const std::vector<Eigen::Vector3f>& in) {
@@ -62,7 +58,7 @@ void Prepare(const octomap::OcTree& tree, const YawSearchParams& params, int thr
   map->points_level = rotate(map->points);
   map->normals_level = rotate(map->normals);
   map->free_level = rotate(map->free_samples);
-  map->verify_level = rotate(map->verify_sample);
+  map->verify_level = rotate(map->verify.sample);
 }
 
 struct Candidate {
@@ -131,13 +127,13 @@ AlignResult RunDefaultPipeline(const octomap::OcTree& scene_tree, const octomap:
   }
   result.scores["tilt_scene_deg"] = scene.leveling.tilt_deg;
   result.scores["tilt_model_deg"] = model.leveling.tilt_deg;
-  result.scores["occupied_scene"] = static_cast<double>(scene.occupied_total);
-  result.scores["occupied_model"] = static_cast<double>(model.occupied_total);
+  result.scores["occupied_scene"] = static_cast<double>(scene.verify.occupied_total);
+  result.scores["occupied_model"] = static_cast<double>(model.verify.occupied_total);
   constexpr size_t kMinPoints = 50;
   if (scene.points.size() < kMinPoints || model.points.size() < kMinPoints) {
     result.reason = "too few occupied voxels to align (scene " +
-                    std::to_string(scene.occupied_total) + ", model " +
-                    std::to_string(model.occupied_total) + ")";
+                    std::to_string(scene.verify.occupied_total) + ", model " +
+                    std::to_string(model.verify.occupied_total) + ")";
     return result;
   }
   if (context.OutOfTime()) return out_of_time("prepare");
@@ -193,8 +189,8 @@ AlignResult RunDefaultPipeline(const octomap::OcTree& scene_tree, const octomap:
   // 5-6. ICP and verification per candidate, in parallel over candidates.
   context.Report("icp", 0.6);
   const OccupancyVerifier verifier(params.verify);
-  const VerifyMap scene_v{scene.grid.get(), &scene.verify_sample, scene.occupied_total};
-  const VerifyMap model_v{model.grid.get(), &model.verify_sample, model.occupied_total};
+  const VerifyMap scene_v = scene.verify.view();
+  const VerifyMap model_v = model.verify.view();
   {
     StageTimer timer(result, "icp_verify");
     const PointToPlaneIcp icp(params.icp, scene.points_level, scene.normals_level,

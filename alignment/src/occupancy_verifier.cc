@@ -4,6 +4,8 @@
 #include <cmath>
 #include <sstream>
 
+#include "point_to_plane_icp.h"
+
 namespace atlas::alignment {
 namespace {
 
@@ -82,6 +84,15 @@ OccupancyGrid::OccupancyGrid(const octomap::OcTree& tree, double max_cells) {
       }
     }
   }
+}
+
+VerifyData MakeVerifyData(const octomap::OcTree& tree, const std::vector<Eigen::Vector3f>& occupied,
+                          const VerifyParams& params) {
+  VerifyData data;
+  data.grid = std::make_unique<OccupancyGrid>(tree, params.max_grid_cells);
+  data.sample = Subsample(occupied, static_cast<size_t>(std::max(1, params.max_points)));
+  data.occupied_total = occupied.size();
+  return data;
 }
 
 void Verification::ExportScores(std::map<std::string, double>* scores) const {

@@ -22,6 +22,7 @@
 #include <Eigen/Geometry>
 #include <cstdint>
 #include <map>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -63,6 +64,19 @@ struct VerifyMap {
   const std::vector<Eigen::Vector3f>* occupied_sample = nullptr;  // map frame
   size_t occupied_total = 0;  // occupied voxels of the whole map (the sample's population)
 };
+
+// What VerifyMap points into, owned: built once per map and kept for every hypothesis.
+struct VerifyData {
+  std::unique_ptr<OccupancyGrid> grid;
+  std::vector<Eigen::Vector3f> sample;  // occupied voxel centres, map frame
+  size_t occupied_total = 0;
+
+  VerifyMap view() const { return {grid.get(), &sample, occupied_total}; }
+};
+
+// `occupied`: the tree's occupied voxel centres, which every caller has already computed.
+VerifyData MakeVerifyData(const octomap::OcTree& tree, const std::vector<Eigen::Vector3f>& occupied,
+                          const VerifyParams& params);
 
 struct Verification {
   int agree_ms = 0, conflict_ms = 0;  // model voxels in the scene

@@ -21,13 +21,11 @@
 #include "gcc_grouping.h"
 #include "icp_local.h"
 #include "keypoints.h"
-#include "map_cloud.h"
 #include "model_extraction.h"
 #include "ndt_local.h"
 #include "nearest_index.h"
 #include "occupancy_icp.h"
 #include "occupancy_verifier.h"
-#include "point_to_plane_icp.h"
 #include "preprocess.h"
 #include "sac_ia.h"
 
@@ -85,20 +83,18 @@ std::string Format(const char* format, double a, double b = 0.0) {
 }
 
 // Our addition to 8.5.10 (ThesisScoreParams::occupancy_check): the default pipeline's
-// occupancy verification of the selected pose. Returns why it is refused (empty: it passes).
-std::string OccupancyRefusal(const octomap::OcTree& scene_tree, const octomap::OcTree& model_tree,
+// occupancy verification of the selected pose. `*_occupied` are the occupied voxel centres the
+// pipeline started from. Returns why the pose is refused (empty: it passes).
+std::string OccupancyRefusal(const octomap::OcTree& scene_tree,
+                             const std::vector<Eigen::Vector3f>& scene_occupied,
+                             const octomap::OcTree& model_tree,
+                             const std::vector<Eigen::Vector3f>& model_occupied,
                              const Eigen::Isometry3d& T_scene_model, const VerifyParams& params,
                              std::map<std::string, double>* scores) {
-  const OccupancyGrid scene_grid(scene_tree, params.max_grid_cells);
-  const OccupancyGrid model_grid(model_tree, params.max_grid_cells);
-  const std::vector<Eigen::Vector3f> scene_occupied = OccupiedVoxelCentres(scene_tree);
-  const std::vector<Eigen::Vector3f> model_occupied = OccupiedVoxelCentres(model_tree);
-  const size_t samples = static_cast<size_t>(std::max(1, params.max_points));
-  const std::vector<Eigen::Vector3f> scene_sample = Subsample(scene_occupied, samples);
-  const std::vector<Eigen::Vector3f> model_sample = Subsample(model_occupied, samples);
-  const Verification v = OccupancyVerifier(params).Verify(
-      {&scene_grid, &scene_sample, scene_occupied.size()},
-      {&model_grid, &model_sample, model_occupied.size()}, T_scene_model);
+  const VerifyData scene = MakeVerifyData(scene_tree, scene_occupied, params);
+  const VerifyData model = MakeVerifyData(model_tree, model_occupied, params);
+  const Verification v =
+      OccupancyVerifier(params).Verify(scene.view(), model.view(), T_scene_model);
   v.ExportScores(scores);
   return v.failure;
 }
@@ -349,8 +345,9 @@ AlignResult RunThesisPipeline(std::string_view method, const octomap::OcTree& sc
     std::string refusal;
     {
       StageTimer timer(result, "occupancy_verify");
-      refusal = OccupancyRefusal(scene_tree, model_tree, Eigen::Isometry3d(result.T_scene_model),
-                                 params.verify, &result.scores);
+      refusal =
+          OccupancyRefusal(scene_tree, scene_raw.points, model_tree, model_raw.points,
+                           Eigen::Isometry3d(result.T_scene_model), params.verify, &result.scores);
     }
     if (!refusal.empty()) {
       return finish(Format("block %.0f passed f_s validation but occupancy verification refused "
