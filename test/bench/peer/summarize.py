@@ -47,16 +47,11 @@ def key_values(text):
     return out
 
 
-def median(values):
-    values = sorted(values)
-    if not values:
-        return float("nan")
-    mid = len(values) // 2
-    return values[mid] if len(values) % 2 else 0.5 * (values[mid - 1] + values[mid])
-
-
 def print_time_by_map(name, rows):
     """How time grows with map size: per source map, medians over its pairs, by voxel count."""
+    def median(values):
+        return bench_common.percentile(values, 50)
+
     print("\n## Time against map size, %s\n" % name)
     print("Medians per source map over all its pairs (non-overlapping ones included).\n")
     print("| map | res | pairs | occupied voxels, scene + model | wall s | CPU s | yaw_search s |")
