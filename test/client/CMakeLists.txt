@@ -19,25 +19,25 @@ atlas_add_test(atlas_client_unit_test
     top_down_image_test.cc
   LIBS atlas_client nlohmann_json::nlohmann_json ZLIB::ZLIB)
 
-if(TARGET atlasctl)
-  # The offline align (thesis's own pair, real aligner) and merge subcommands.
-  atlas_add_test(atlasctl_align_test
-    SOURCES atlasctl_align_test.cc process_runner.cc
+# A test that runs real binaries as processes: NAME_test.cc with the process runner, and
+# <UPPER>_PATH defined for each binary it runs (ATLASCTL_PATH, ATLASD_PATH).
+function(atlas_add_process_test name)
+  atlas_add_test(${name}
+    SOURCES ${name}.cc process_runner.cc
     LIBS nlohmann_json::nlohmann_json Eigen3::Eigen octomap octomath
     TIMEOUT 900)
-  target_compile_definitions(atlasctl_align_test PRIVATE
-    ATLASCTL_PATH="$<TARGET_FILE:atlasctl>")
-  add_dependencies(atlasctl_align_test atlasctl)
+  foreach(binary ${ARGN})
+    string(TOUPPER ${binary} upper)
+    target_compile_definitions(${name} PRIVATE ${upper}_PATH="$<TARGET_FILE:${binary}>")
+  endforeach()
+  add_dependencies(${name} ${ARGN})
+endfunction()
 
+if(TARGET atlasctl)
+  # The offline align (thesis's own pair, real aligner) and merge subcommands.
+  atlas_add_process_test(atlasctl_align_test atlasctl)
   if(TARGET atlasd)
     # End to end: a real atlasd on 127.0.0.1:0 driven by the real atlasctl binary.
-    atlas_add_test(atlasctl_e2e_test
-      SOURCES atlasctl_e2e_test.cc process_runner.cc
-      LIBS nlohmann_json::nlohmann_json Eigen3::Eigen octomap octomath
-      TIMEOUT 900)
-    target_compile_definitions(atlasctl_e2e_test PRIVATE
-      ATLASCTL_PATH="$<TARGET_FILE:atlasctl>"
-      ATLASD_PATH="$<TARGET_FILE:atlasd>")
-    add_dependencies(atlasctl_e2e_test atlasctl atlasd)
+    atlas_add_process_test(atlasctl_e2e_test atlasctl atlasd)
   endif()
 endif()
