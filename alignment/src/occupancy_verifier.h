@@ -26,7 +26,7 @@
 #include <string>
 #include <vector>
 
-#include "atlas/alignment/yaw_search_params.h"
+#include "atlas/alignment/verify_params.h"
 
 namespace atlas::alignment {
 

@@ -8,7 +8,7 @@
 #pragma once
 
 #include "atlas/alignment/param_table.h"
-#include "atlas/alignment/yaw_search_params.h"
+#include "atlas/alignment/verify_params.h"
 
 namespace atlas::alignment {
 

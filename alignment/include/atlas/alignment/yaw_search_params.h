@@ -5,6 +5,7 @@
 #pragma once
 
 #include "atlas/alignment/param_table.h"
+#include "atlas/alignment/verify_params.h"
 
 namespace atlas::alignment {
 
@@ -68,30 +69,6 @@ struct IcpParams {
   bool final_full_resolution = true;       // a last level with full-resolution model points
 };
 
-// Occupancy verification on the full-resolution octrees, both directions.
-struct VerifyParams {
-  int max_points = 60000;              // occupied voxels sampled per direction
-  double max_conflict_ratio = 0.10;    // conflict / (agree + conflict), each direction, at most
-  double min_overlap_fraction = 0.03;  // agreeing share of each map's sampled voxels, at least
-  int min_agree_voxels = 300;          // agreeing voxels (full count estimate), each direction
-  double conflict_weight = 3.0;        // score = agree share - weight * conflict share
-  double margin = 0.25;                // second distinct passing hypothesis must score below
-                                       // (1 - margin) x best
-  double distinct_translation = 1.0;   // metres; hypotheses that put the model centroid
-                                       // farther apart are distinct
-  double distinct_rotation_deg = 5.0;  // degrees
-  double max_grid_cells = 80e6;        // cells of the dense verification grid (coarsened above)
-  // Pinned-pose check on the accepted pose: eigenvalues of the translational block of the final
-  // point-to-plane normal matrix (sum w n n^T); smallest / largest below this means the pose can
-  // slide along the weakest direction (a single wall, a featureless corridor) and is rejected.
-  double min_constraint_ratio = 0.03;  // unitless, in [0, 1]; 0 disables the check
-  // Shifted re-verification: the accepted pose moved by +-shift_cells working cells along each
-  // principal direction of that matrix must lose at least min_shift_drop of its occupancy score.
-  double shift_cells = 2.0;     // working cells; 0 disables the check
-  double min_shift_drop = 0.0;  // unitless share of the score; at 0 only a shifted pose that
-                                // scores better than the accepted one (no optimum) rejects it
-};
-
 struct YawSearchParams {
   YawCloudParams cloud;      // keys "cloud.*"
   LevelingParams level;      // keys "level.*"
@@ -103,8 +80,5 @@ struct YawSearchParams {
 
 // Named references into `params` for SetAlignerParam (keys without the "yaw." prefix).
 ParamTable YawSearchParamTable(YawSearchParams& params);
-
-// The "verify.*" keys alone (shared by the default pipeline and the thesis pipelines).
-ParamTable VerifyParamTable(VerifyParams& params);
 
 }  // namespace atlas::alignment
