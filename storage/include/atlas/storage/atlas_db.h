@@ -8,6 +8,7 @@
 #pragma once
 
 #include <cstdint>
+#include <functional>
 #include <memory>
 #include <optional>
 #include <string>
@@ -36,7 +37,7 @@ class AtlasDb {
   AtlasDb& operator=(const AtlasDb&) = delete;
 
   // The schema version this build creates and reads (PRAGMA user_version).
-  static constexpr int kSchemaVersion = 1;
+  static constexpr int kSchemaVersion = 2;
   // The open database's user_version (kSchemaVersion after a successful Open; -1 when it
   // cannot be read).
   int SchemaVersion() const;
@@ -65,29 +66,70 @@ class AtlasDb {
   absl::StatusOr<std::optional<SubmapRecord>> LatestSubmapOfRobot(
       std::string_view robot_id, std::string_view except_submap_id);
 
-  // Deletes every version of the submap, its blobs, its edges and its jobs in one transaction.
-  // NOT_FOUND for an unknown id. The robot stays registered.
+  // Deletes every version of the submap, its blobs, its edges, its jobs and its anchor pin in
+  // one transaction. NOT_FOUND for an unknown id. The robot stays registered. Version numbers
+  // of a deleted id are never handed out again: uploading the id later continues after the last
+  // version it had, so nothing that named an old version can mistake the new map for it.
+  // `relink`, when given, runs inside the same transaction after the delete (for edges that
+  // follow from it, e.g. the odometry successor joining its predecessor's predecessor); its
+  // error rolls the whole delete back.
   struct Deleted {
     uint32_t versions = 0;
     uint32_t edges = 0;
   };
-  absl::StatusOr<Deleted> DeleteSubmap(std::string_view submap_id);
+  absl::StatusOr<Deleted> DeleteSubmap(std::string_view submap_id,
+                                       const std::function<absl::Status(AtlasDb&)>& relink = {});
 
   // Both ends must exist (NOT_FOUND otherwise) and differ (INVALID_ARGUMENT). Returns the
-  // stored edge with its id; created_unix_ms 0 means now. Scores round-trip bit-exactly.
+  // stored edge with its id; a version of 0 is stored as that end's latest version;
+  // created_unix_ms 0 means now. Scores and information round-trip bit-exactly.
   absl::StatusOr<EdgeRecord> InsertEdge(const EdgeRecord& edge);
-  // Removes the edges that touch `submap_id` and were made by `method_prefix*` (used when a
-  // re-uploaded version replaces its older alignment edges). Returns how many.
-  absl::StatusOr<uint32_t> DeleteEdgesOf(std::string_view submap_id,
-                                         std::string_view method_prefix);
-  // In one transaction: removes the edges touching `submap_id` whose method starts with any of
-  // `method_prefixes`, then inserts `edges` (both ends must exist: NOT_FOUND otherwise, and then
-  // nothing changes). Used to re-derive hint edges so that a crash never leaves them half done.
-  absl::StatusOr<std::vector<EdgeRecord>> ReplaceEdgesOf(
-      std::string_view submap_id, const std::vector<std::string>& method_prefixes,
-      const std::vector<EdgeRecord>& edges);
+  // NOT_FOUND naming the id.
+  absl::StatusOr<EdgeRecord> GetEdge(int64_t edge_id);
   // Every edge, by edge_id (= creation order).
   absl::StatusOr<std::vector<EdgeRecord>> ListEdges();
+  // The edges with `submap_id` at either end, by edge_id.
+  absl::StatusOr<std::vector<EdgeRecord>> ListEdgesOf(std::string_view submap_id);
+  // Sets an edge's status (and superseded_by, meaningful for kSuperseded). NOT_FOUND naming it.
+  absl::Status SetEdgeStatus(int64_t edge_id, EdgeStatus status, int64_t superseded_by = 0);
+  // NOT_FOUND naming the id.
+  absl::Status SetEdgePinned(int64_t edge_id, bool pinned);
+
+  // The one serialised write of an alignment job's outcome, in one transaction:
+  //   1. every (submap id, version) in `expect_latest` must still be that submap's latest
+  //      version, else ABORTED naming the first that changed (the caller aligned against a
+  //      stale map: nothing is written, it may retry);
+  //   2. the edges in `remove` are deleted (NOT_FOUND if one is gone);
+  //   3. `status_changes` are applied (edge id -> status; superseded_by of a kSuperseded change
+  //      is the id of the insert at index `superseded_by_insert`, or the given edge id);
+  //   4. `insert` is inserted (both ends must exist).
+  // Returns the inserted edges with their ids, in order.
+  struct EdgeCommit {
+    std::vector<std::pair<std::string, uint32_t>> expect_latest;
+    std::vector<int64_t> remove;
+    struct StatusChange {
+      int64_t edge_id = 0;
+      EdgeStatus status = EdgeStatus::kAccepted;
+      int superseded_by_insert = -1;  // index into `insert`, or -1
+    };
+    std::vector<StatusChange> status_changes;
+    std::vector<EdgeRecord> insert;
+  };
+  absl::StatusOr<std::vector<EdgeRecord>> CommitEdges(const EdgeCommit& commit);
+
+  // Anchors pinned by an admin: the pinned submap becomes its component's anchor. When one
+  // component holds several pinned submaps (after a merge), the latest pin wins. PinAnchor on an
+  // unknown id is NOT_FOUND. Deleting a submap removes its pin.
+  absl::Status PinAnchor(std::string_view submap_id);
+  struct AnchorPin {
+    std::string submap_id;
+    int64_t pinned_unix_ms = 0;
+  };
+  // By pin time, oldest first.
+  absl::StatusOr<std::vector<AnchorPin>> ListAnchorPins();
+
+  // Queues a job of `kind` for the submap's latest version (NOT_FOUND for an unknown id).
+  absl::StatusOr<JobRecord> InsertJob(std::string_view submap_id, JobKind kind);
 
   // NOT_FOUND naming the id.
   absl::StatusOr<JobRecord> GetJob(uint64_t job_id);

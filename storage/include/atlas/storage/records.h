@@ -48,26 +48,56 @@ struct SubmapRecord {
       Eigen::Matrix4d::Identity();  // T_reference_submap or T_odom_submap
 };
 
-enum class EdgeStatus : int { kAccepted = 1, kRejected = 2 };
+// How an edge takes part in the graph.
+//   accepted    validated (by alignment or refinement) or given by a hint and not yet refined:
+//               joins components and places submaps;
+//   rejected    kept for inspection only, never used again (an admin's reject, or a failed
+//               hypothesis kept on purpose);
+//   superseded  a given (hint) edge whose refinement validated: the refined edge, named by
+//               superseded_by, replaces it; kept for history, not used;
+//   unverified  a given (hint) edge whose refinement did not validate: still used (the robot's
+//               word is all there is) but flagged in the graph.
+enum class EdgeStatus : int { kAccepted = 1, kRejected = 2, kSuperseded = 3, kUnverified = 4 };
+
+// True for the statuses that join components and place submaps.
+inline bool IsUsable(EdgeStatus status) {
+  return status == EdgeStatus::kAccepted || status == EdgeStatus::kUnverified;
+}
+
+using Information6d = Eigen::Matrix<double, 6, 6>;
 
 // A rigid transform between the frames of two submaps: T_from_to maps to's coordinates into
-// from's frame.
+// from's frame. The versions say which stored versions of the two ends the transform relates.
 struct EdgeRecord {
   int64_t edge_id = 0;  // assigned by the database
   std::string from_submap_id;
+  uint32_t from_version = 0;  // 0 on insert = the latest version of from_submap_id
   std::string to_submap_id;
+  uint32_t to_version = 0;  // 0 on insert = the latest version of to_submap_id
   Eigen::Matrix4d T_from_to = Eigen::Matrix4d::Identity();
-  std::string method;  // "relative", "odometry", or an alignment method's name
+  // Inverse covariance over (rx, ry, rz [rad], tx, ty, tz [m]) of the to-frame pose in the
+  // from-frame; zero when unknown.
+  Information6d information = Information6d::Zero();
+  std::string method;  // "relative", "odometry", "manual", or an alignment method's name
   std::map<std::string, double> scores;
   EdgeStatus status = EdgeStatus::kAccepted;
+  bool pinned = false;        // protected from re-validation (set by an admin)
+  int64_t superseded_by = 0;  // edge id that replaced this one (status superseded), else 0
   int64_t created_unix_ms = 0;  // 0 on insert = the time of the insert
 };
 
 enum class JobState : int { kQueued = 1, kRunning = 2, kDone = 3, kFailed = 4 };
 
+// Why a job was queued.
+//   upload   a new version arrived: link it (hint, refinement, or full search);
+//   realign  an admin asked for the full search again (the submap's own non-pinned alignment
+//            edges are replaced by what the search finds).
+enum class JobKind : int { kUpload = 1, kRealign = 2 };
+
 // An alignment job for one submap version.
 struct JobRecord {
   uint64_t job_id = 0;  // assigned by the database
+  JobKind kind = JobKind::kUpload;
   std::string submap_id;
   uint32_t version = 0;
   JobState state = JobState::kQueued;
