@@ -209,8 +209,20 @@ v1::GraphEdge EdgeToProto(const storage::EdgeRecord& edge) {
   *out.mutable_transform() = MatrixToProto(edge.T_from_to);
   out.set_method(edge.method);
   for (const auto& [name, value] : edge.scores) (*out.mutable_scores())[name] = value;
-  out.set_status(edge.status == storage::EdgeStatus::kAccepted ? v1::EDGE_STATUS_ACCEPTED
-                                                               : v1::EDGE_STATUS_REJECTED);
+  switch (edge.status) {
+    case storage::EdgeStatus::kAccepted:
+      out.set_status(v1::EDGE_STATUS_ACCEPTED);
+      break;
+    case storage::EdgeStatus::kRejected:
+      out.set_status(v1::EDGE_STATUS_REJECTED);
+      break;
+    case storage::EdgeStatus::kSuperseded:
+      out.set_status(v1::EDGE_STATUS_SUPERSEDED);
+      break;
+    case storage::EdgeStatus::kUnverified:
+      out.set_status(v1::EDGE_STATUS_UNVERIFIED);
+      break;
+  }
   return out;
 }
 

@@ -64,7 +64,7 @@ GraphModel BuildGraphModel(std::vector<storage::SubmapRecord> submaps,
   }
   const size_t n = model.nodes.size();
 
-  // Adjacency over accepted edges whose two ends exist.
+  // Adjacency over usable (accepted or unverified) edges whose two ends exist.
   struct Arc {
     size_t other;
     alignment::Transform T_self_other;
@@ -72,7 +72,7 @@ GraphModel BuildGraphModel(std::vector<storage::SubmapRecord> submaps,
   std::vector<std::vector<Arc>> arcs(n);
   UnionFind sets(n);
   for (const auto& edge : model.edges) {
-    if (edge.status != storage::EdgeStatus::kAccepted) continue;
+    if (!storage::IsUsable(edge.status)) continue;
     const auto from = model.node_index.find(edge.from_submap_id);
     const auto to = model.node_index.find(edge.to_submap_id);
     if (from == model.node_index.end() || to == model.node_index.end()) continue;

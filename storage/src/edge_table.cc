@@ -1,5 +1,6 @@
 #include "edge_table.h"
 
+#include <string>
 #include <utility>
 
 #include "codec.h"
@@ -8,6 +9,73 @@
 #include "str_cat.h"
 
 namespace atlas::storage::internal {
+namespace {
+
+// Every edge SELECT starts with these columns (ReadEdgeRows reads them by position) and joins
+// the scores, so an edge and its scores come from one statement, one snapshot.
+constexpr const char* kSelectEdgesWithScores =
+    "SELECT e.edge_id, e.from_submap_id, e.from_version, e.to_submap_id, e.to_version, "
+    "e.transform, e.information, e.method, e.status, e.pinned, e.superseded_by, e.created_ms, "
+    "s.name, s.value_bits FROM edges AS e LEFT JOIN edge_scores AS s ON s.edge_id = e.edge_id ";
+
+absl::StatusOr<EdgeRecord> ReadEdgeColumns(const Statement& row) {
+  EdgeRecord edge;
+  edge.edge_id = row.ColumnInt64(0);
+  edge.from_submap_id = row.ColumnText(1);
+  edge.from_version = static_cast<uint32_t>(row.ColumnInt64(2));
+  edge.to_submap_id = row.ColumnText(3);
+  edge.to_version = static_cast<uint32_t>(row.ColumnInt64(4));
+  const std::optional<Eigen::Matrix4d> transform = DecodeMatrix4d(row.ColumnBlob(5));
+  const std::optional<Information6d> information = DecodeInformation6d(row.ColumnBlob(6));
+  edge.method = row.ColumnText(7);
+  const int64_t status = row.ColumnInt64(8);
+  edge.pinned = row.ColumnInt64(9) != 0;
+  edge.superseded_by = row.ColumnInt64(10);
+  edge.created_unix_ms = row.ColumnInt64(11);
+  const auto damaged = [&](std::string_view why) {
+    return absl::DataLossError(Cat("storage: ", row.what(), ": edge ", edge.edge_id, " ", why));
+  };
+  if (!transform) return damaged("has a malformed transform");
+  if (!information) return damaged("has a malformed information matrix");
+  if (status < static_cast<int>(EdgeStatus::kAccepted) ||
+      status > static_cast<int>(EdgeStatus::kUnverified)) {
+    return damaged(Cat("has unknown status ", status));
+  }
+  edge.T_from_to = *transform;
+  edge.information = *information;
+  edge.status = static_cast<EdgeStatus>(status);
+  return edge;
+}
+
+// Rows come ordered by edge id, one per score (or one with NULL scores for an edge without).
+absl::StatusOr<std::vector<EdgeRecord>> ReadEdgeRows(Statement& query) {
+  std::vector<EdgeRecord> edges;
+  while (true) {
+    ATLAS_STORAGE_ASSIGN_OR_RETURN(const bool row, query.Step());
+    if (!row) break;
+    if (edges.empty() || edges.back().edge_id != query.ColumnInt64(0)) {
+      ATLAS_STORAGE_ASSIGN_OR_RETURN(EdgeRecord edge, ReadEdgeColumns(query));
+      edges.push_back(std::move(edge));
+    }
+    if (!query.ColumnIsNull(12)) {
+      edges.back().scores.emplace(query.ColumnText(12), BitsToDouble(query.ColumnInt64(13)));
+    }
+  }
+  return edges;
+}
+
+absl::Status EdgeNotFound(std::string_view what, int64_t edge_id) {
+  return absl::NotFoundError(Cat("storage: ", what, ": edge ", edge_id, " not found"));
+}
+
+// Runs an UPDATE or DELETE of one edge by id (?1); NOT_FOUND when it touched none.
+absl::Status RunOnOneEdge(Statement& statement, int64_t edge_id) {
+  ATLAS_STORAGE_RETURN_IF_ERROR(statement.Run());
+  if (statement.Changes() == 0) return EdgeNotFound(statement.what(), edge_id);
+  return absl::OkStatus();
+}
+
+}  // namespace
 
 absl::StatusOr<int64_t> InsertEdgeRows(sqlite3* db, const EdgeRecord& edge) {
   const std::string name =
@@ -15,16 +83,24 @@ absl::StatusOr<int64_t> InsertEdgeRows(sqlite3* db, const EdgeRecord& edge) {
   ATLAS_STORAGE_ASSIGN_OR_RETURN(
       Statement insert,
       Statement::Prepare(db,
-                         "INSERT INTO edges (from_submap_id, to_submap_id, transform, method, "
-                         "status, created_ms) VALUES (?1, ?2, ?3, ?4, ?5, ?6)",
+                         "INSERT INTO edges (from_submap_id, from_version, to_submap_id, "
+                         "to_version, transform, information, method, status, pinned, "
+                         "superseded_by, created_ms) "
+                         "VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8, ?9, ?10, ?11)",
                          name));
   const std::string transform = EncodeMatrix4d(edge.T_from_to);
+  const std::string information = EncodeInformation6d(edge.information);
   insert.BindText(1, edge.from_submap_id)
-      .BindText(2, edge.to_submap_id)
-      .BindBlob(3, transform)
-      .BindText(4, edge.method)
-      .BindInt64(5, static_cast<int>(edge.status))
-      .BindInt64(6, edge.created_unix_ms);
+      .BindInt64(2, edge.from_version)
+      .BindText(3, edge.to_submap_id)
+      .BindInt64(4, edge.to_version)
+      .BindBlob(5, transform)
+      .BindBlob(6, information)
+      .BindText(7, edge.method)
+      .BindInt64(8, static_cast<int>(edge.status))
+      .BindInt64(9, edge.pinned ? 1 : 0)
+      .BindInt64(10, edge.superseded_by)
+      .BindInt64(11, edge.created_unix_ms);
   ATLAS_STORAGE_RETURN_IF_ERROR(insert.Run());
   const int64_t edge_id = insert.LastInsertRowId();
 
@@ -43,48 +119,43 @@ absl::StatusOr<int64_t> InsertEdgeRows(sqlite3* db, const EdgeRecord& edge) {
   return edge_id;
 }
 
-absl::StatusOr<std::vector<EdgeRecord>> SelectEdges(sqlite3* db) {
-  // One statement, so the edges and their scores come from one snapshot of the database.
+absl::StatusOr<EdgeRecord> SelectEdge(sqlite3* db, int64_t edge_id) {
   ATLAS_STORAGE_ASSIGN_OR_RETURN(
       Statement query,
-      Statement::Prepare(db,
-                         "SELECT e.edge_id, e.from_submap_id, e.to_submap_id, e.transform, "
-                         "e.method, e.status, e.created_ms, s.name, s.value_bits "
-                         "FROM edges AS e LEFT JOIN edge_scores AS s ON s.edge_id = e.edge_id "
-                         "ORDER BY e.edge_id, s.name",
+      Statement::Prepare(
+          db, std::string(kSelectEdgesWithScores) + "WHERE e.edge_id = ?1 ORDER BY s.name",
+          "get edge"));
+  query.BindInt64(1, edge_id);
+  ATLAS_STORAGE_ASSIGN_OR_RETURN(std::vector<EdgeRecord> edges, ReadEdgeRows(query));
+  if (edges.empty()) return EdgeNotFound("get edge", edge_id);
+  return std::move(edges.front());
+}
+
+absl::StatusOr<std::vector<EdgeRecord>> SelectEdges(sqlite3* db) {
+  ATLAS_STORAGE_ASSIGN_OR_RETURN(
+      Statement query,
+      Statement::Prepare(db, std::string(kSelectEdgesWithScores) + "ORDER BY e.edge_id, s.name",
                          "list edges"));
-  std::vector<EdgeRecord> edges;
-  while (true) {
-    ATLAS_STORAGE_ASSIGN_OR_RETURN(const bool row, query.Step());
-    if (!row) break;
-    const int64_t edge_id = query.ColumnInt64(0);
-    if (edges.empty() || edges.back().edge_id != edge_id) {
-      EdgeRecord edge;
-      edge.edge_id = edge_id;
-      edge.from_submap_id = query.ColumnText(1);
-      edge.to_submap_id = query.ColumnText(2);
-      const std::optional<Eigen::Matrix4d> transform = DecodeMatrix4d(query.ColumnBlob(3));
-      edge.method = query.ColumnText(4);
-      const int64_t status = query.ColumnInt64(5);
-      edge.created_unix_ms = query.ColumnInt64(6);
-      if (!transform) {
-        return absl::DataLossError(
-            Cat("storage: list edges: edge ", edge_id, " has a malformed transform"));
-      }
-      if (status != static_cast<int>(EdgeStatus::kAccepted) &&
-          status != static_cast<int>(EdgeStatus::kRejected)) {
-        return absl::DataLossError(
-            Cat("storage: list edges: edge ", edge_id, " has unknown status ", status));
-      }
-      edge.T_from_to = *transform;
-      edge.status = static_cast<EdgeStatus>(status);
-      edges.push_back(std::move(edge));
-    }
-    if (!query.ColumnIsNull(7)) {  // NULL: an edge without scores (LEFT JOIN)
-      edges.back().scores.emplace(query.ColumnText(7), BitsToDouble(query.ColumnInt64(8)));
-    }
-  }
-  return edges;
+  return ReadEdgeRows(query);
+}
+
+absl::StatusOr<std::vector<EdgeRecord>> SelectEdgesOf(sqlite3* db, std::string_view submap_id) {
+  ATLAS_STORAGE_ASSIGN_OR_RETURN(
+      Statement query, Statement::Prepare(db,
+                                          std::string(kSelectEdgesWithScores) +
+                                              "WHERE e.from_submap_id = ?1 OR e.to_submap_id = ?1 "
+                                              "ORDER BY e.edge_id, s.name",
+                                          Cat("list edges of submap '", submap_id, "'")));
+  query.BindText(1, submap_id);
+  return ReadEdgeRows(query);
+}
+
+absl::StatusOr<bool> EdgeExists(sqlite3* db, int64_t edge_id) {
+  ATLAS_STORAGE_ASSIGN_OR_RETURN(
+      Statement query,
+      Statement::Prepare(db, "SELECT 1 FROM edges WHERE edge_id = ?1", Cat("find edge ", edge_id)));
+  query.BindInt64(1, edge_id);
+  return query.Step();
 }
 
 absl::StatusOr<uint32_t> DeleteEdgesTouching(sqlite3* db, std::string_view submap_id,
@@ -101,6 +172,32 @@ absl::StatusOr<uint32_t> DeleteEdgesTouching(sqlite3* db, std::string_view subma
   erase.BindText(1, submap_id).BindText(2, method_prefix);
   ATLAS_STORAGE_RETURN_IF_ERROR(erase.Run());
   return static_cast<uint32_t>(erase.Changes());
+}
+
+absl::Status DeleteEdgeRow(sqlite3* db, int64_t edge_id) {
+  ATLAS_STORAGE_ASSIGN_OR_RETURN(
+      Statement erase,
+      Statement::Prepare(db, "DELETE FROM edges WHERE edge_id = ?1", "delete edge"));
+  erase.BindInt64(1, edge_id);
+  return RunOnOneEdge(erase, edge_id);
+}
+
+absl::Status UpdateEdgeStatus(sqlite3* db, int64_t edge_id, EdgeStatus status,
+                              int64_t superseded_by) {
+  ATLAS_STORAGE_ASSIGN_OR_RETURN(
+      Statement update,
+      Statement::Prepare(db, "UPDATE edges SET status = ?2, superseded_by = ?3 WHERE edge_id = ?1",
+                         "set edge status"));
+  update.BindInt64(1, edge_id).BindInt64(2, static_cast<int>(status)).BindInt64(3, superseded_by);
+  return RunOnOneEdge(update, edge_id);
+}
+
+absl::Status UpdateEdgePinned(sqlite3* db, int64_t edge_id, bool pinned) {
+  ATLAS_STORAGE_ASSIGN_OR_RETURN(
+      Statement update,
+      Statement::Prepare(db, "UPDATE edges SET pinned = ?2 WHERE edge_id = ?1", "set edge pinned"));
+  update.BindInt64(1, edge_id).BindInt64(2, pinned ? 1 : 0);
+  return RunOnOneEdge(update, edge_id);
 }
 
 }  // namespace atlas::storage::internal

@@ -12,7 +12,8 @@ namespace {
 constexpr int kQueued = static_cast<int>(JobState::kQueued);
 constexpr int kRunning = static_cast<int>(JobState::kRunning);
 
-// Reads the columns job_id, submap_id, version, state, stage, reason, created_ms, updated_ms.
+// Reads the columns job_id, submap_id, version, state, stage, reason, created_ms, updated_ms,
+// kind.
 absl::StatusOr<JobRecord> ReadJobRow(const Statement& row) {
   JobRecord job;
   job.job_id = static_cast<uint64_t>(row.ColumnInt64(0));
@@ -23,6 +24,12 @@ absl::StatusOr<JobRecord> ReadJobRow(const Statement& row) {
   job.reason = row.ColumnText(5);
   job.created_unix_ms = row.ColumnInt64(6);
   job.updated_unix_ms = row.ColumnInt64(7);
+  const int64_t kind = row.ColumnInt64(8);
+  if (kind < static_cast<int>(JobKind::kUpload) || kind > static_cast<int>(JobKind::kRealign)) {
+    return absl::DataLossError(
+        Cat("storage: ", row.what(), ": job ", job.job_id, " has unknown kind ", kind));
+  }
+  job.kind = static_cast<JobKind>(kind);
   if (state < static_cast<int>(JobState::kQueued) || state > static_cast<int>(JobState::kFailed)) {
     return absl::DataLossError(
         Cat("storage: ", row.what(), ": job ", job.job_id, " has unknown state ", state));
@@ -34,17 +41,22 @@ absl::StatusOr<JobRecord> ReadJobRow(const Statement& row) {
 }  // namespace
 
 absl::StatusOr<JobRecord> InsertQueuedJob(sqlite3* db, std::string_view submap_id, uint32_t version,
-                                          int64_t now_ms) {
+                                          JobKind kind, int64_t now_ms) {
   ATLAS_STORAGE_ASSIGN_OR_RETURN(
       Statement insert,
       Statement::Prepare(db,
                          "INSERT INTO jobs (submap_id, version, state, stage, reason, created_ms, "
-                         "updated_ms) VALUES (?1, ?2, ?3, '', '', ?4, ?4)",
+                         "updated_ms, kind) VALUES (?1, ?2, ?3, '', '', ?4, ?4, ?5)",
                          Cat("queue job for submap '", submap_id, "' v", version)));
-  insert.BindText(1, submap_id).BindInt64(2, version).BindInt64(3, kQueued).BindInt64(4, now_ms);
+  insert.BindText(1, submap_id)
+      .BindInt64(2, version)
+      .BindInt64(3, kQueued)
+      .BindInt64(4, now_ms)
+      .BindInt64(5, static_cast<int>(kind));
   ATLAS_STORAGE_RETURN_IF_ERROR(insert.Run());
   JobRecord job;
   job.job_id = static_cast<uint64_t>(insert.LastInsertRowId());
+  job.kind = kind;
   job.submap_id = std::string(submap_id);
   job.version = version;
   job.state = JobState::kQueued;
@@ -58,7 +70,7 @@ absl::StatusOr<JobRecord> SelectJob(sqlite3* db, uint64_t job_id) {
       Statement query,
       Statement::Prepare(db,
                          "SELECT job_id, submap_id, version, state, stage, reason, created_ms, "
-                         "updated_ms FROM jobs WHERE job_id = ?1",
+                         "updated_ms, kind FROM jobs WHERE job_id = ?1",
                          Cat("get job ", job_id)));
   query.BindInt64(1, static_cast<int64_t>(job_id));
   ATLAS_STORAGE_ASSIGN_OR_RETURN(const bool row, query.Step());
@@ -69,10 +81,11 @@ absl::StatusOr<JobRecord> SelectJob(sqlite3* db, uint64_t job_id) {
 absl::StatusOr<std::vector<JobRecord>> SelectJobs(sqlite3* db, bool active_only) {
   ATLAS_STORAGE_ASSIGN_OR_RETURN(
       Statement query,
-      Statement::Prepare(db,
-                         "SELECT job_id, submap_id, version, state, stage, reason, created_ms, "
-                         "updated_ms FROM jobs WHERE ?1 = 0 OR state IN (?2, ?3) ORDER BY job_id",
-                         active_only ? "list active jobs" : "list jobs"));
+      Statement::Prepare(
+          db,
+          "SELECT job_id, submap_id, version, state, stage, reason, created_ms, "
+          "updated_ms, kind FROM jobs WHERE ?1 = 0 OR state IN (?2, ?3) ORDER BY job_id",
+          active_only ? "list active jobs" : "list jobs"));
   query.BindInt64(1, active_only ? 1 : 0).BindInt64(2, kQueued).BindInt64(3, kRunning);
   std::vector<JobRecord> jobs;
   while (true) {

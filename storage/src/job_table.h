@@ -16,9 +16,10 @@ struct sqlite3;
 
 namespace atlas::storage::internal {
 
-// Queues a job for the submap version (created and updated at now_ms); returns it with its id.
+// Queues a job of `kind` for the submap version (created and updated at now_ms); returns it with
+// its id.
 absl::StatusOr<JobRecord> InsertQueuedJob(sqlite3* db, std::string_view submap_id, uint32_t version,
-                                          int64_t now_ms);
+                                          JobKind kind, int64_t now_ms);
 // NOT_FOUND naming the id.
 absl::StatusOr<JobRecord> SelectJob(sqlite3* db, uint64_t job_id);
 // By job_id (= creation order); queued and running ones only when active_only.

@@ -85,24 +85,6 @@ absl::Status InsertRobotIfNew(sqlite3* db, std::string_view robot_id, int64_t fi
   return insert.Run();
 }
 
-absl::StatusOr<std::vector<RobotRecord>> SelectRobots(sqlite3* db) {
-  ATLAS_STORAGE_ASSIGN_OR_RETURN(Statement query,
-                                 Statement::Prepare(db,
-                                                    "SELECT robot_id, first_seen_ms FROM robots "
-                                                    "ORDER BY first_seen_ms, robot_id",
-                                                    "list robots"));
-  std::vector<RobotRecord> robots;
-  while (true) {
-    ATLAS_STORAGE_ASSIGN_OR_RETURN(const bool row, query.Step());
-    if (!row) break;
-    RobotRecord robot;
-    robot.robot_id = query.ColumnText(0);
-    robot.first_seen_unix_ms = query.ColumnInt64(1);
-    robots.push_back(std::move(robot));
-  }
-  return robots;
-}
-
 absl::StatusOr<std::optional<std::string>> SelectSubmapOwner(sqlite3* db,
                                                              std::string_view submap_id) {
   ATLAS_STORAGE_ASSIGN_OR_RETURN(
@@ -124,16 +106,49 @@ absl::StatusOr<uint32_t> CountSubmapVersions(sqlite3* db, std::string_view subma
   return row ? static_cast<uint32_t>(query.ColumnInt64(0)) : 0u;
 }
 
+absl::StatusOr<uint32_t> SelectLatestVersion(sqlite3* db, std::string_view submap_id) {
+  ATLAS_STORAGE_ASSIGN_OR_RETURN(
+      Statement query,
+      Statement::Prepare(db, "SELECT COALESCE(MAX(version), 0) FROM submaps WHERE submap_id = ?1",
+                         Cat("latest version of submap '", submap_id, "'")));
+  query.BindText(1, submap_id);
+  ATLAS_STORAGE_ASSIGN_OR_RETURN(const bool row, query.Step());
+  return row ? static_cast<uint32_t>(query.ColumnInt64(0)) : 0u;
+}
+
+absl::StatusOr<bool> SubmapVersionExists(sqlite3* db, std::string_view submap_id,
+                                         uint32_t version) {
+  ATLAS_STORAGE_ASSIGN_OR_RETURN(
+      Statement query,
+      Statement::Prepare(db, "SELECT 1 FROM submaps WHERE submap_id = ?1 AND version = ?2",
+                         Cat("find submap '", submap_id, "' v", version)));
+  query.BindText(1, submap_id).BindInt64(2, version);
+  return query.Step();
+}
+
 absl::StatusOr<uint32_t> SelectNextVersion(sqlite3* db, std::string_view submap_id) {
   ATLAS_STORAGE_ASSIGN_OR_RETURN(
       Statement query,
       Statement::Prepare(db,
-                         "SELECT COALESCE(MAX(version), 0) + 1 FROM submaps WHERE submap_id = ?1",
+                         "SELECT COALESCE(MAX(last_version), 0) + 1 FROM submap_last_versions "
+                         "WHERE submap_id = ?1",
                          Cat("next version of submap '", submap_id, "'")));
   query.BindText(1, submap_id);
   ATLAS_STORAGE_ASSIGN_OR_RETURN(const bool row, query.Step());
   if (!row) return absl::InternalError("storage: next version: no answer");
   return static_cast<uint32_t>(query.ColumnInt64(0));
+}
+
+absl::Status RecordLastVersion(sqlite3* db, std::string_view submap_id, uint32_t version) {
+  ATLAS_STORAGE_ASSIGN_OR_RETURN(
+      Statement upsert,
+      Statement::Prepare(db,
+                         "INSERT INTO submap_last_versions (submap_id, last_version) "
+                         "VALUES (?1, ?2) ON CONFLICT (submap_id) DO UPDATE SET "
+                         "last_version = MAX(last_version, excluded.last_version)",
+                         Cat("record version ", version, " of submap '", submap_id, "'")));
+  upsert.BindText(1, submap_id).BindInt64(2, version);
+  return upsert.Run();
 }
 
 absl::Status InsertSubmapRow(sqlite3* db, const SubmapRecord& submap) {
@@ -233,25 +248,6 @@ absl::StatusOr<std::vector<SubmapRecord>> SelectLatestSubmaps(sqlite3* db,
                            : Cat("list submaps of robot '", robot_id, "'")));
   query.BindText(1, robot_id);
   return ReadSubmapRows(query);
-}
-
-absl::StatusOr<std::optional<SubmapRecord>> SelectLatestSubmapOfRobot(
-    sqlite3* db, std::string_view robot_id, std::string_view except_submap_id) {
-  ATLAS_STORAGE_ASSIGN_OR_RETURN(
-      Statement query,
-      Statement::Prepare(
-          db,
-          std::string(kSelectSubmapColumns) +
-              "FROM submaps WHERE submap_id = ("
-              "  SELECT submap_id FROM submaps WHERE robot_id = ?1 AND submap_id <> ?2 "
-              "  ORDER BY uploaded_ms DESC, rowid DESC LIMIT 1"
-              ") ORDER BY version DESC LIMIT 1",
-          Cat("latest submap of robot '", robot_id, "'")));
-  query.BindText(1, robot_id).BindText(2, except_submap_id);
-  ATLAS_STORAGE_ASSIGN_OR_RETURN(const bool row, query.Step());
-  if (!row) return std::optional<SubmapRecord>();
-  ATLAS_STORAGE_ASSIGN_OR_RETURN(SubmapRecord submap, ReadSubmapRow(query));
-  return std::optional<SubmapRecord>(std::move(submap));
 }
 
 absl::StatusOr<uint32_t> DeleteSubmapRows(sqlite3* db, std::string_view submap_id) {

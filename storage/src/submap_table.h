@@ -1,5 +1,5 @@
-// Row operations on the robots, submaps and submap_blobs tables. They run no transaction of
-// their own: AtlasDb composes them inside one when several must succeed together.
+// Row operations on the robots, submaps, submap_blobs and submap_last_versions tables. They run no
+// transaction of their own: AtlasDb composes them inside one when several must succeed together.
 //
 // Thread safety: stateless functions; the connection itself is single-threaded.
 #pragma once
@@ -20,15 +20,20 @@ namespace atlas::storage::internal {
 
 // Adds the robot unless it is known (its first_seen_ms then stays).
 absl::Status InsertRobotIfNew(sqlite3* db, std::string_view robot_id, int64_t first_seen_ms);
-absl::StatusOr<std::vector<RobotRecord>> SelectRobots(sqlite3* db);
 
 // The robot that owns `submap_id`, or nullopt for an unknown submap.
 absl::StatusOr<std::optional<std::string>> SelectSubmapOwner(sqlite3* db,
                                                              std::string_view submap_id);
 // Number of stored versions of `submap_id` (0 when unknown).
 absl::StatusOr<uint32_t> CountSubmapVersions(sqlite3* db, std::string_view submap_id);
-// Highest stored version + 1 (1 for a new submap id).
+// The latest stored version of `submap_id` (0 when unknown).
+absl::StatusOr<uint32_t> SelectLatestVersion(sqlite3* db, std::string_view submap_id);
+// True when that version of the submap is stored.
+absl::StatusOr<bool> SubmapVersionExists(sqlite3* db, std::string_view submap_id, uint32_t version);
+// The highest version the id ever had + 1, deleted versions included (1 for a new submap id).
 absl::StatusOr<uint32_t> SelectNextVersion(sqlite3* db, std::string_view submap_id);
+// Records `version` as the highest the id ever had, unless a higher one is recorded.
+absl::Status RecordLastVersion(sqlite3* db, std::string_view submap_id, uint32_t version);
 
 // Inserts the row as given (version and byte_size included) and its blob.
 absl::Status InsertSubmapRow(sqlite3* db, const SubmapRecord& submap);
@@ -44,13 +49,9 @@ absl::StatusOr<std::string> SelectSubmapBlob(sqlite3* db, std::string_view subma
 // upload time of each submap's first stored version, then by insertion order.
 absl::StatusOr<std::vector<SubmapRecord>> SelectLatestSubmaps(sqlite3* db,
                                                               std::string_view robot_id);
-// Latest version of the robot's submap (other than except_submap_id) that received the most
-// recent upload (by uploaded_ms, then insertion order); nullopt when there is none.
-absl::StatusOr<std::optional<SubmapRecord>> SelectLatestSubmapOfRobot(
-    sqlite3* db, std::string_view robot_id, std::string_view except_submap_id);
-
 // Deletes every version and blob of the submap; returns the number of versions deleted. Rows
-// that reference them (jobs) must be gone first: the foreign keys refuse otherwise.
+// that reference them (jobs) must be gone first: the foreign keys refuse otherwise. The last
+// version number stays recorded.
 absl::StatusOr<uint32_t> DeleteSubmapRows(sqlite3* db, std::string_view submap_id);
 
 }  // namespace atlas::storage::internal

@@ -11,8 +11,13 @@ atlas_add_test(test_storage
     storage_test_util.cc
     submaps_test.cc
     edges_jobs_test.cc
+    edge_records_test.cc
+    commit_edges_test.cc
+    delete_pins_jobs_test.cc
+    migration_test.cc
     durability_test.cc
     internals_test.cc
   LIBS atlas_storage SQLite::SQLite3 Threads::Threads GTest::gmock)
-# internals_test.cc exercises the private RAII helpers (Statement, Transaction, codec).
+# internals_test.cc exercises the private RAII helpers (Statement, Transaction, codec);
+# migration_test.cc runs the schema scripts by hand.
 target_include_directories(test_storage PRIVATE ${PROJECT_SOURCE_DIR}/storage/src)

@@ -45,8 +45,11 @@ TEST(storage_SchemaTest, NewDatabaseGetsTheCurrentSchemaVersion) {
   ASSERT_TRUE(raw.ok());
   EXPECT_EQ(raw.QueryInt("PRAGMA user_version"), AtlasDb::kSchemaVersion);
   EXPECT_EQ(raw.QueryInt("SELECT COUNT(*) FROM sqlite_schema WHERE type = 'table' AND name IN "
-                         "('robots', 'submaps', 'submap_blobs', 'edges', 'edge_scores', 'jobs')"),
-            6);
+                         "('robots', 'submaps', 'submap_blobs', 'edges', 'edge_scores', 'jobs', "
+                         "'anchor_pins', 'submap_last_versions')"),
+            8);
+  EXPECT_EQ(raw.QueryText("PRAGMA integrity_check"), "ok");
+  EXPECT_EQ(raw.QueryText("PRAGMA foreign_key_check"), "<no row>");
 }
 
 TEST(storage_SchemaTest, ReopeningKeepsSchemaAndData) {

@@ -13,26 +13,9 @@ namespace {
 
 using ::testing::HasSubstr;
 using testing_util::AtlasDbTest;
+using testing_util::MakeEdge;
 
-class EdgesJobsTest : public AtlasDbTest {
- protected:
-  EdgeRecord MakeEdge(const std::string& from, const std::string& to,
-                      const std::string& method = "align/test") {
-    EdgeRecord edge;
-    edge.from_submap_id = from;
-    edge.to_submap_id = to;
-    edge.method = method;
-    edge.T_from_to(0, 3) = 1.5;
-    edge.created_unix_ms = 1000;
-    return edge;
-  }
-  int64_t AddEdge(const std::string& from, const std::string& to,
-                  const std::string& method = "align/test") {
-    const absl::StatusOr<EdgeRecord> stored = db().InsertEdge(MakeEdge(from, to, method));
-    EXPECT_TRUE(stored.ok()) << stored.status();
-    return stored.ok() ? stored->edge_id : 0;
-  }
-};
+class EdgesJobsTest : public AtlasDbTest {};
 STORAGE_INSTANTIATE_BOTH_BACKENDS(EdgesJobsTest);
 
 bool SameBits(double a, double b) { return std::memcmp(&a, &b, sizeof(double)) == 0; }
@@ -131,7 +114,7 @@ TEST_P(EdgesJobsTest, InvalidEdgesAreRejected) {
   EXPECT_EQ(counts.edges, 0u);
 }
 
-TEST_P(EdgesJobsTest, DeleteEdgesOfMatchesMethodPrefixExactly) {
+TEST_P(EdgesJobsTest, ReplaceEdgesOfMatchesMethodPrefixExactly) {
   Insert("a", "r1");
   Insert("b", "r1");
   Insert("c", "r1");
@@ -141,15 +124,18 @@ TEST_P(EdgesJobsTest, DeleteEdgesOfMatchesMethodPrefixExactly) {
   const int64_t upper = AddEdge("c", "a", "ALIGN/upper");    // case differs
   const int64_t wildcard = AddEdge("b", "a", "alignXfpfh");  // LIKE's '_' would match
   const int64_t other = AddEdge("b", "c", "align/fpfh");     // does not touch a
-  ASSERT_OK_AND_ASSIGN(const uint32_t deleted, db().DeleteEdgesOf("a", "align/"));
-  EXPECT_EQ(deleted, 2u);
+  ASSERT_OK_AND_ASSIGN(const std::vector<EdgeRecord> none,
+                       db().ReplaceEdgesOf("a", {"align/"}, {}));
+  EXPECT_TRUE(none.empty());
   ASSERT_OK_AND_ASSIGN(const std::vector<EdgeRecord> edges, db().ListEdges());
   std::vector<int64_t> left;
   for (const EdgeRecord& edge : edges) left.push_back(edge.edge_id);
   EXPECT_EQ(left, (std::vector<int64_t>{relative, upper, wildcard, other}));
 
-  ASSERT_OK_AND_ASSIGN(const uint32_t all_of_a, db().DeleteEdgesOf("a", ""));
-  EXPECT_EQ(all_of_a, 3u);
+  ASSERT_STATUS_OK(db().ReplaceEdgesOf("a", {""}, {}).status());
+  ASSERT_OK_AND_ASSIGN(const std::vector<EdgeRecord> only_other, db().ListEdges());
+  ASSERT_EQ(only_other.size(), 1u);
+  EXPECT_EQ(only_other[0].edge_id, other);
 }
 
 TEST_P(EdgesJobsTest, ReplaceEdgesOfSwapsHintEdgesAtomically) {
@@ -217,7 +203,9 @@ TEST_P(EdgesJobsTest, DeleteSubmapRemovesVersionsBlobsEdgesAndJobsOnly) {
   const absl::StatusOr<AtlasDb::Deleted> again = db().DeleteSubmap("b");
   EXPECT_EQ(again.status().code(), absl::StatusCode::kNotFound);
   EXPECT_THAT(again.status().message(), HasSubstr("'b'"));
-  EXPECT_EQ(Insert("b", "r2").submap.version, 1u);  // numbering restarts for a new submap
+  // The id's numbering continues after its last version: nothing that named b v1 or v2 can
+  // mistake the new map for the deleted one.
+  EXPECT_EQ(Insert("b", "r2").submap.version, 3u);
 }
 
 TEST_P(EdgesJobsTest, JobLifecycle) {

@@ -1,4 +1,5 @@
-// The private RAII helpers behind AtlasDb: Statement, Transaction, Connection pragmas, codec.
+// The private RAII helpers behind AtlasDb: Statement, Transaction, Savepoint, WriteScope,
+// Connection pragmas, codec.
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 #include <sqlite3.h>
@@ -9,9 +10,11 @@
 #include "codec.h"
 #include "connection.h"
 #include "pragmas.h"
+#include "savepoint.h"
 #include "statement.h"
 #include "storage_test_util.h"
 #include "transaction.h"
+#include "write_scope.h"
 
 namespace atlas::storage::internal {
 namespace {
@@ -94,6 +97,77 @@ TEST_F(storage_InternalsTest, MovedTransactionRollsBackOnce) {
   EXPECT_EQ(CountRows(db()), 0);
   ASSERT_OK_AND_ASSIGN(Transaction next, Transaction::Begin(db()));  // none left open
   ASSERT_STATUS_OK(next.Commit());
+}
+
+TEST_F(storage_InternalsTest, SavepointNeedsAnOpenTransaction) {
+  const absl::StatusOr<Savepoint> outside = Savepoint::Begin(db());
+  EXPECT_EQ(outside.status().code(), absl::StatusCode::kFailedPrecondition);
+  EXPECT_NE(sqlite3_get_autocommit(db()), 0);  // it did not start a transaction either
+}
+
+TEST_F(storage_InternalsTest, NestedSavepointsRollBackOnlyTheirOwnWrites) {
+  ASSERT_OK_AND_ASSIGN(Transaction transaction, Transaction::Begin(db()));
+  ASSERT_STATUS_OK(InsertRow(db(), 1));
+  {
+    ASSERT_OK_AND_ASSIGN(Savepoint kept, Savepoint::Begin(db()));
+    ASSERT_STATUS_OK(InsertRow(db(), 2));
+    {
+      ASSERT_OK_AND_ASSIGN(Savepoint dropped, Savepoint::Begin(db()));
+      ASSERT_STATUS_OK(InsertRow(db(), 3));
+      EXPECT_EQ(CountRows(db()), 3);
+    }  // not committed: 3 is undone
+    EXPECT_EQ(CountRows(db()), 2);
+    {
+      ASSERT_OK_AND_ASSIGN(Savepoint inner, Savepoint::Begin(db()));
+      ASSERT_STATUS_OK(InsertRow(db(), 4));
+      ASSERT_STATUS_OK(inner.Commit());
+      EXPECT_EQ(inner.Commit().code(), absl::StatusCode::kFailedPrecondition);
+    }
+    ASSERT_STATUS_OK(kept.Commit());
+  }
+  EXPECT_EQ(sqlite3_get_autocommit(db()), 0);  // the transaction is still open
+  ASSERT_STATUS_OK(transaction.Commit());
+  EXPECT_EQ(CountRows(db()), 3);  // 1, 2 and 4
+}
+
+TEST_F(storage_InternalsTest, ARolledBackOuterSavepointUndoesItsCommittedInnerOnes) {
+  ASSERT_OK_AND_ASSIGN(Transaction transaction, Transaction::Begin(db()));
+  {
+    ASSERT_OK_AND_ASSIGN(Savepoint outer, Savepoint::Begin(db()));
+    ASSERT_OK_AND_ASSIGN(Savepoint inner, Savepoint::Begin(db()));
+    ASSERT_STATUS_OK(InsertRow(db(), 5));
+    ASSERT_STATUS_OK(inner.Commit());
+  }
+  ASSERT_STATUS_OK(InsertRow(db(), 6));  // the transaction goes on after the rollback
+  ASSERT_STATUS_OK(transaction.Commit());
+  EXPECT_EQ(CountRows(db()), 1);
+}
+
+TEST_F(storage_InternalsTest, WriteScopeBeginsATransactionOrNestsASavepoint) {
+  {
+    ASSERT_OK_AND_ASSIGN(WriteScope outer, WriteScope::Begin(db()));
+    EXPECT_EQ(sqlite3_get_autocommit(db()), 0);
+    ASSERT_STATUS_OK(InsertRow(db(), 1));
+    {
+      ASSERT_OK_AND_ASSIGN(WriteScope failed, WriteScope::Begin(db()));
+      ASSERT_STATUS_OK(InsertRow(db(), 2));
+    }
+    {
+      ASSERT_OK_AND_ASSIGN(WriteScope nested, WriteScope::Begin(db()));
+      ASSERT_STATUS_OK(InsertRow(db(), 3));
+      ASSERT_STATUS_OK(nested.Commit());
+    }
+    EXPECT_EQ(sqlite3_get_autocommit(db()), 0);  // only the outer scope ends the transaction
+    ASSERT_STATUS_OK(outer.Commit());
+  }
+  EXPECT_NE(sqlite3_get_autocommit(db()), 0);
+  EXPECT_EQ(CountRows(db()), 2);  // 1 and 3
+  {
+    ASSERT_OK_AND_ASSIGN(WriteScope rolled_back, WriteScope::Begin(db()));
+    ASSERT_STATUS_OK(InsertRow(db(), 4));
+  }
+  EXPECT_EQ(CountRows(db()), 2);
+  EXPECT_NE(sqlite3_get_autocommit(db()), 0);
 }
 
 TEST_F(storage_InternalsTest, StatementErrorsNameWhatFailed) {
@@ -194,6 +268,30 @@ TEST(storage_CodecTest, MatrixIsLittleEndianRowMajorAndBitExact) {
   ASSERT_TRUE(decoded.has_value());
   EXPECT_EQ(std::memcmp(decoded->data(), matrix.data(), sizeof(double) * 16), 0);
   EXPECT_FALSE(DecodeMatrix4d(bytes.substr(1)).has_value());
+}
+
+TEST(storage_CodecTest, InformationIsLittleEndianRowMajorAndBitExact) {
+  Information6d information = Information6d::Zero();
+  information(0, 1) = 1.0;  // second double of the first row
+  information(5, 5) = -2.0;
+  const std::string bytes = EncodeInformation6d(information);
+  ASSERT_EQ(bytes.size(), kEncodedInformation6dBytes);
+  ASSERT_EQ(bytes.size(), 288u);
+  EXPECT_EQ(bytes.substr(8, 8), std::string("\0\0\0\0\0\0\xf0\x3f", 8));    // 1.0
+  EXPECT_EQ(bytes.substr(280, 8), std::string("\0\0\0\0\0\0\x00\xc0", 8));  // -2.0
+
+  double nan_with_payload = 0.0;
+  const uint64_t nan_bits = 0x7ff8'0000'0bad'cafeull;
+  std::memcpy(&nan_with_payload, &nan_bits, sizeof(double));
+  for (int i = 0; i < 36; ++i) information(i / 6, i % 6) = 1.0 / (i + 1);
+  information(1, 0) = -0.0;
+  information(2, 2) = 5e-324;
+  information(4, 1) = nan_with_payload;
+  const std::optional<Information6d> decoded =
+      DecodeInformation6d(EncodeInformation6d(information));
+  ASSERT_TRUE(decoded.has_value());
+  EXPECT_EQ(std::memcmp(decoded->data(), information.data(), sizeof(double) * 36), 0);
+  EXPECT_FALSE(DecodeInformation6d(bytes.substr(0, 128)).has_value());
 }
 
 TEST(storage_CodecTest, DoubleBitsRoundTrip) {

@@ -35,6 +35,16 @@ SubmapRecord MakeSubmap(const std::string& submap_id, const std::string& robot_i
   return submap;
 }
 
+EdgeRecord MakeEdge(const std::string& from, const std::string& to, const std::string& method) {
+  EdgeRecord edge;
+  edge.from_submap_id = from;
+  edge.to_submap_id = to;
+  edge.method = method;
+  edge.T_from_to(0, 3) = 1.5;
+  edge.created_unix_ms = 1000;
+  return edge;
+}
+
 std::string PatternedBytes(size_t size, uint32_t seed) {
   std::string bytes(size, '\0');
   uint32_t state = seed * 2654435761u + 1u;
@@ -100,6 +110,13 @@ AtlasDb::Inserted AtlasDbTest::Insert(const std::string& submap_id, const std::s
       MakeSubmap(submap_id, robot_id, uploaded_unix_ms), "octree:" + submap_id, queue_job);
   EXPECT_TRUE(inserted.ok()) << inserted.status();
   return inserted.ok() ? *inserted : AtlasDb::Inserted{};
+}
+
+int64_t AtlasDbTest::AddEdge(const std::string& from, const std::string& to,
+                             const std::string& method) {
+  const absl::StatusOr<EdgeRecord> stored = db_->InsertEdge(MakeEdge(from, to, method));
+  EXPECT_TRUE(stored.ok()) << stored.status();
+  return stored.ok() ? stored->edge_id : 0;
 }
 
 void PrintTo(Backend backend, std::ostream* out) {

@@ -54,6 +54,10 @@ class ScopedTempDir {
 SubmapRecord MakeSubmap(const std::string& submap_id, const std::string& robot_id,
                         int64_t uploaded_unix_ms = 0);
 
+// An edge from -> to (x offset 1.5 m, accepted, created at 1000 ms, versions 0 = latest).
+EdgeRecord MakeEdge(const std::string& from, const std::string& to,
+                    const std::string& method = "align/test");
+
 // `size` deterministic pseudo-random bytes (every byte value occurs, zeros included).
 std::string PatternedBytes(size_t size, uint32_t seed);
 
@@ -88,6 +92,9 @@ class AtlasDbTest : public ::testing::TestWithParam<Backend> {
   // Stores a version of `submap_id` with a small blob; fails the test on error.
   AtlasDb::Inserted Insert(const std::string& submap_id, const std::string& robot_id,
                            bool queue_job = false, int64_t uploaded_unix_ms = 0);
+  // Stores MakeEdge(from, to, method); returns its id (0 and a test failure on error).
+  int64_t AddEdge(const std::string& from, const std::string& to,
+                  const std::string& method = "align/test");
 
   ScopedTempDir temp_dir_;
   std::unique_ptr<AtlasDb> db_;

@@ -127,14 +127,10 @@ TEST_P(SubmapsTest, RobotsAreRegisteredOnceWithTheirFirstUpload) {
   Insert("b", "r2", false, 2000);
   Insert("c", "r1", false, 3000);
   Insert("a", "r1", false, 4000);
-  ASSERT_OK_AND_ASSIGN(const std::vector<RobotRecord> robots, db().ListRobots());
-  ASSERT_EQ(robots.size(), 2u);
-  EXPECT_EQ(robots[0].robot_id, "r1");
-  EXPECT_EQ(robots[0].first_seen_unix_ms, 1000);
-  EXPECT_EQ(robots[1].robot_id, "r2");
-  EXPECT_EQ(robots[1].first_seen_unix_ms, 2000);
   ASSERT_OK_AND_ASSIGN(const AtlasDb::Counts counts, db().CountAll());
   EXPECT_EQ(counts.robots, 2u);
+  EXPECT_EQ(counts.submaps, 3u);
+  EXPECT_EQ(counts.versions, 4u);
 }
 
 TEST_P(SubmapsTest, ListLatestIsOrderedByFirstUploadAndFiltersByRobot) {
@@ -167,32 +163,6 @@ TEST_P(SubmapsTest, ListLatestBreaksTimeTiesByInsertionOrder) {
   EXPECT_EQ(all[1].submap_id, "m");
   EXPECT_EQ(all[2].submap_id, "a");
   EXPECT_EQ(all[3].submap_id, "q");
-}
-
-TEST_P(SubmapsTest, LatestSubmapOfRobotSkipsTheExceptedOne) {
-  ASSERT_OK_AND_ASSIGN(const std::optional<SubmapRecord> none, db().LatestSubmapOfRobot("r1", ""));
-  EXPECT_FALSE(none.has_value());
-
-  Insert("a", "r1", false, 100);
-  Insert("x", "r2", false, 150);
-  Insert("b", "r1", false, 200);
-  ASSERT_OK_AND_ASSIGN(const std::optional<SubmapRecord> latest,
-                       db().LatestSubmapOfRobot("r1", ""));
-  ASSERT_TRUE(latest.has_value());
-  EXPECT_EQ(latest->submap_id, "b");
-  ASSERT_OK_AND_ASSIGN(const std::optional<SubmapRecord> before_b,
-                       db().LatestSubmapOfRobot("r1", "b"));
-  ASSERT_TRUE(before_b.has_value());
-  EXPECT_EQ(before_b->submap_id, "a");
-
-  Insert("a", "r1", false, 300);  // re-upload: a is now the most recent, at version 2
-  ASSERT_OK_AND_ASSIGN(const std::optional<SubmapRecord> after, db().LatestSubmapOfRobot("r1", ""));
-  ASSERT_TRUE(after.has_value());
-  EXPECT_EQ(after->submap_id, "a");
-  EXPECT_EQ(after->version, 2u);
-  ASSERT_OK_AND_ASSIGN(const std::optional<SubmapRecord> only_a,
-                       db().LatestSubmapOfRobot("r2", "x"));
-  EXPECT_FALSE(only_a.has_value());
 }
 
 TEST_P(SubmapsTest, SubmapIdOfAnotherRobotIsRefused) {

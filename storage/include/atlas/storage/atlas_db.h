@@ -42,13 +42,13 @@ class AtlasDb {
   // cannot be read).
   int SchemaVersion() const;
 
-  // Stores a new version of `submap` (its version field is ignored and assigned: previous
-  // latest + 1) with its blob, registers the robot, and when `queue_job` is true queues an
-  // alignment job for it, all in one transaction. Returns the stored record and the job (job_id
-  // 0 when none was queued). byte_size is set to blob.size(); uploaded_unix_ms 0 means now.
-  // INVALID_ARGUMENT for an empty id, a resolution <= 0, a non-finite box or transform, an
-  // unknown enum, or a relative hint without reference; ALREADY_EXISTS when the submap id
-  // belongs to another robot (ids are chosen by robots and must not collide).
+  // Stores a new version of `submap` (its version field is ignored and assigned: the highest
+  // version the id ever had, deleted ones included, + 1) with its blob, registers the robot,
+  // and when `queue_job` is true queues an upload job for it, all in one transaction. Returns
+  // the stored record and the job (job_id 0 when none was queued). byte_size is set to blob.size();
+  // uploaded_unix_ms 0 means now. INVALID_ARGUMENT for an empty id, a resolution <= 0, a non-finite
+  // box or transform, an unknown enum, or a relative hint without reference; ALREADY_EXISTS when
+  // the submap id belongs to another robot (ids are chosen by robots and must not collide).
   struct Inserted {
     SubmapRecord submap;
     JobRecord job;
@@ -61,10 +61,6 @@ class AtlasDb {
   absl::StatusOr<std::string> GetSubmapBlob(std::string_view submap_id, uint32_t version = 0);
   // Latest version of every submap (optionally of one robot), ordered by first upload time.
   absl::StatusOr<std::vector<SubmapRecord>> ListLatestSubmaps(std::string_view robot_id = {});
-  // Latest version of the robot's most recent submap other than `except_submap_id`, if any.
-  // "Most recent" = the one whose newest version was uploaded last (ties: inserted last).
-  absl::StatusOr<std::optional<SubmapRecord>> LatestSubmapOfRobot(
-      std::string_view robot_id, std::string_view except_submap_id);
 
   // Deletes every version of the submap, its blobs, its edges, its jobs and its anchor pin in
   // one transaction. NOT_FOUND for an unknown id. The robot stays registered. Version numbers
@@ -90,10 +86,18 @@ class AtlasDb {
   absl::StatusOr<std::vector<EdgeRecord>> ListEdges();
   // The edges with `submap_id` at either end, by edge_id.
   absl::StatusOr<std::vector<EdgeRecord>> ListEdgesOf(std::string_view submap_id);
-  // Sets an edge's status (and superseded_by, meaningful for kSuperseded). NOT_FOUND naming it.
+  // Sets an edge's status and superseded_by: a kSuperseded edge names the existing edge that
+  // replaced it, any other status passes 0 (INVALID_ARGUMENT otherwise). NOT_FOUND naming the
+  // edge (or the replacement) when it is not stored.
   absl::Status SetEdgeStatus(int64_t edge_id, EdgeStatus status, int64_t superseded_by = 0);
   // NOT_FOUND naming the id.
   absl::Status SetEdgePinned(int64_t edge_id, bool pinned);
+  // In one unit: removes the edges touching `submap_id` whose method starts with any of
+  // `method_prefixes`, then inserts `edges` (as InsertEdge does; on any error nothing changes).
+  // Used to re-derive hint edges so that a crash never leaves them half done.
+  absl::StatusOr<std::vector<EdgeRecord>> ReplaceEdgesOf(
+      std::string_view submap_id, const std::vector<std::string>& method_prefixes,
+      const std::vector<EdgeRecord>& edges);
 
   // The one serialised write of an alignment job's outcome, in one transaction:
   //   1. every (submap id, version) in `expect_latest` must still be that submap's latest
@@ -101,9 +105,11 @@ class AtlasDb {
   //      stale map: nothing is written, it may retry);
   //   2. the edges in `remove` are deleted (NOT_FOUND if one is gone);
   //   3. `status_changes` are applied (edge id -> status; superseded_by of a kSuperseded change
-  //      is the id of the insert at index `superseded_by_insert`, or the given edge id);
+  //      is the id of the insert at index `superseded_by_insert`, or else the given
+  //      `superseded_by`, an existing edge's id; other statuses name no replacement);
   //   4. `insert` is inserted (both ends must exist).
-  // Returns the inserted edges with their ids, in order.
+  // Returns the inserted edges with their ids, in order. INVALID_ARGUMENT (before anything is
+  // read) for an invalid insert or status change.
   struct EdgeCommit {
     std::vector<std::pair<std::string, uint32_t>> expect_latest;
     std::vector<int64_t> remove;
@@ -111,6 +117,7 @@ class AtlasDb {
       int64_t edge_id = 0;
       EdgeStatus status = EdgeStatus::kAccepted;
       int superseded_by_insert = -1;  // index into `insert`, or -1
+      int64_t superseded_by = 0;      // an existing edge, when superseded_by_insert is -1
     };
     std::vector<StatusChange> status_changes;
     std::vector<EdgeRecord> insert;
@@ -128,7 +135,8 @@ class AtlasDb {
   // By pin time, oldest first.
   absl::StatusOr<std::vector<AnchorPin>> ListAnchorPins();
 
-  // Queues a job of `kind` for the submap's latest version (NOT_FOUND for an unknown id).
+  // Queues a job of `kind` for the submap's latest version (NOT_FOUND for an unknown id,
+  // INVALID_ARGUMENT for an unknown kind).
   absl::StatusOr<JobRecord> InsertJob(std::string_view submap_id, JobKind kind);
 
   // NOT_FOUND naming the id.
@@ -141,9 +149,6 @@ class AtlasDb {
   // Sets state, stage and reason, and updated_unix_ms to now. NOT_FOUND naming the id.
   absl::Status UpdateJob(uint64_t job_id, JobState state, std::string_view stage,
                          std::string_view reason);
-
-  // Every robot that ever uploaded, by first upload time.
-  absl::StatusOr<std::vector<RobotRecord>> ListRobots();
 
   struct Counts {
     uint64_t robots = 0;

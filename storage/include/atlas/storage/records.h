@@ -10,13 +10,6 @@
 
 namespace atlas::storage {
 
-// A robot that uploaded at least one submap. Robots stay registered when their submaps are
-// deleted.
-struct RobotRecord {
-  std::string robot_id;
-  int64_t first_seen_unix_ms = 0;  // upload time of its first submap
-};
-
 // Thesis section 9.3.2: what the uploading robot knows about the submap's pose.
 enum class PoseHintKind : int {
   kUnknown = 0,   // align against the atlas
@@ -81,8 +74,8 @@ struct EdgeRecord {
   std::string method;  // "relative", "odometry", "manual", or an alignment method's name
   std::map<std::string, double> scores;
   EdgeStatus status = EdgeStatus::kAccepted;
-  bool pinned = false;        // protected from re-validation (set by an admin)
-  int64_t superseded_by = 0;  // edge id that replaced this one (status superseded), else 0
+  bool pinned = false;          // protected from re-validation (set by an admin)
+  int64_t superseded_by = 0;    // edge id that replaced this one (status superseded), else 0
   int64_t created_unix_ms = 0;  // 0 on insert = the time of the insert
 };
 
