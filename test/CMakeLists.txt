@@ -4,9 +4,10 @@ include(GoogleTest)
 # Real fixtures (test/data) and the binaries under test are passed to tests by definitions.
 set(ATLAS_TEST_DATA_DIR ${CMAKE_CURRENT_SOURCE_DIR}/data)
 
-# atlas_add_test(name SOURCES ... LIBS ...): one GoogleTest executable, registered with CTest.
+# atlas_add_test(name SOURCES ... LIBS ... [TIMEOUT s] [LABELS ...]): one GoogleTest executable,
+# registered with CTest (LABELS lets `ctest -L` / `-LE` pick or skip, e.g. "long").
 function(atlas_add_test name)
-  cmake_parse_arguments(ARG "" "TIMEOUT" "SOURCES;LIBS" ${ARGN})
+  cmake_parse_arguments(ARG "" "TIMEOUT" "SOURCES;LIBS;LABELS" ${ARGN})
   add_executable(${name} ${ARG_SOURCES})
   target_link_libraries(${name} PRIVATE ${ARG_LIBS} GTest::gtest GTest::gtest_main)
   target_compile_definitions(${name} PRIVATE ATLAS_TEST_DATA_DIR="${ATLAS_TEST_DATA_DIR}")
@@ -14,9 +15,17 @@ function(atlas_add_test name)
   if(NOT ARG_TIMEOUT)
     set(ARG_TIMEOUT 600)
   endif()
+  set(properties TIMEOUT ${ARG_TIMEOUT})
+  if(ARG_LABELS)
+    list(APPEND properties LABELS "${ARG_LABELS}")
+  endif()
   gtest_discover_tests(${name} TEST_PREFIX "${name}." DISCOVERY_TIMEOUT 60
-    PROPERTIES TIMEOUT ${ARG_TIMEOUT})
+    PROPERTIES ${properties})
 endfunction()
+
+# The scenario harness (real maps cut with known truth) serves the alignment benchmark and the
+# server's end-to-end tests, so it is built with the tests.
+add_subdirectory(bench/harness)
 
 foreach(dir alignment storage server client integration)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/CMakeLists.txt)

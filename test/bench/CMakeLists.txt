@@ -13,7 +13,5 @@ foreach(src ${atlas_benches})
     target_link_libraries(${name} PRIVATE ${libs})
   endif()
 endforeach()
-# The alignment benchmark harness (scenario generator, suite runner, peer) lives beside.
-if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/harness/CMakeLists.txt)
-  add_subdirectory(harness)
-endif()
+# The alignment benchmark harness (scenario generator, suite runner, peer) lives beside; test/
+# adds it, since the end-to-end tests use it too.

@@ -6,11 +6,14 @@ find_package(nlohmann_json REQUIRED)
 find_package(octomap REQUIRED)
 find_package(CLI11 REQUIRED)
 
-# Shared code: suite parsing, scenario generation, metrics, octree file I/O.
+# Shared code: suite parsing, scenario generation, metrics, octree file I/O; the submap cuts and
+# map comparisons of the server's end-to-end tests and benchmark.
 add_library(atlas_bench_harness STATIC
   bench_metrics.cc
   bench_octree_io.cc
-  scenario.cc)
+  map_agreement.cc
+  scenario.cc
+  submap_cuts.cc)
 target_include_directories(atlas_bench_harness PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(atlas_bench_harness PUBLIC atlas_alignment nlohmann_json::nlohmann_json)
 atlas_set_warnings(atlas_bench_harness)
@@ -28,7 +31,7 @@ endif()
 # Tests: the metric functions (hand-computed values) and the generator's truth (end to end on
 # a 2-scenario mini suite of geb079 crops). atlas_add_test exists when test/ adds bench.
 set(atlas_bench_mini_suite ${CMAKE_CURRENT_SOURCE_DIR}/../suites/mini_test.json)
-foreach(name bench_metrics_test bench_generator_test)
+foreach(name bench_metrics_test bench_generator_test submap_cuts_test)
   if(NOT EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${name}.cc)
     continue()
   endif()

@@ -11,6 +11,7 @@
 #include <string>
 
 #include "bench_octree_io.h"
+#include "map_agreement.h"
 #include "scenario.h"
 
 namespace atlas::bench {
@@ -26,24 +27,12 @@ double HitFraction(const octomap::OcTree& scene, const octomap::OcTree& model,
                    const alignment::Transform& T_scene_model,
                    const alignment::Transform& T_map_model, const alignment::Box& shared,
                    size_t* in_overlap) {
-  const double res = scene.getResolution();
   size_t tested = 0, hits = 0;
   for (const Eigen::Vector3d& q_model : OccupiedVoxelCentres(model)) {
     // Select by the true map position, so a wrong T_scene_model is tested on the same voxels.
     if (!shared.Contains(T_map_model * q_model)) continue;
     ++tested;
-    const Eigen::Vector3d p = T_scene_model * q_model;
-    bool hit = false;
-    for (int dx = -1; dx <= 1 && !hit; ++dx) {
-      for (int dy = -1; dy <= 1 && !hit; ++dy) {
-        for (int dz = -1; dz <= 1 && !hit; ++dz) {
-          const octomap::OcTreeNode* node =
-              scene.search(p.x() + dx * res, p.y() + dy * res, p.z() + dz * res);
-          hit = node != nullptr && scene.isNodeOccupied(node);
-        }
-      }
-    }
-    hits += hit;
+    hits += OccupiedNear(scene, T_scene_model * q_model);
   }
   *in_overlap = tested;
   return tested == 0 ? 0.0 : static_cast<double>(hits) / static_cast<double>(tested);

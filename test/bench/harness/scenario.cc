@@ -4,9 +4,9 @@
 #include <chrono>
 #include <cmath>
 #include <filesystem>
-#include <random>
 
 #include "bench_octree_io.h"
+#include "bench_rng.h"
 
 namespace atlas::bench {
 namespace {
@@ -15,24 +15,6 @@ namespace fs = std::filesystem;
 using json = nlohmann::json;
 
 constexpr double kDegToRad = M_PI / 180.0;
-
-// Portable random numbers: mt19937_64's sequence is fixed by the standard, the distributions of
-// <random> are not, so uniform and Gaussian draws are made here (the suite stays reproducible
-// across standard libraries).
-class Rng {
- public:
-  explicit Rng(uint64_t seed) : engine_(seed) {}
-  double Uniform() { return static_cast<double>(engine_() >> 11) * 0x1.0p-53; }  // [0, 1)
-  double Gaussian() {  // Box-Muller, one value per call
-    double u1 = Uniform();
-    while (u1 <= 0.0) u1 = Uniform();
-    const double u2 = Uniform();
-    return std::sqrt(-2.0 * std::log(u1)) * std::cos(2.0 * M_PI * u2);
-  }
-
- private:
-  std::mt19937_64 engine_;
-};
 
 // Calls fn(centre) for every full-resolution voxel of the leaf under `it`.
 template <typename Iterator, typename Fn>
