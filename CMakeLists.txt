@@ -11,6 +11,8 @@ endif()
 
 option(ATLAS_BUILD_TESTS "Build the test executables" ON)
 option(ATLAS_BUILD_BENCH "Build the benchmarks under test/bench" ON)
+# libFuzzer targets under test/fuzz (clang only); the `fuzz` preset sets the compiler and flags.
+option(ATLAS_FUZZ "Build the libFuzzer targets under test/fuzz" OFF)
 
 list(APPEND CMAKE_MODULE_PATH ${CMAKE_CURRENT_SOURCE_DIR}/cmake)
 include(AtlasWarnings)
@@ -25,7 +27,12 @@ add_subdirectory(storage)
 add_subdirectory(server)
 add_subdirectory(client)
 
-if(ATLAS_BUILD_TESTS)
+if(ATLAS_BUILD_TESTS OR ATLAS_FUZZ)
   enable_testing()
+endif()
+if(ATLAS_BUILD_TESTS)
   add_subdirectory(test)
+endif()
+if(ATLAS_FUZZ)
+  add_subdirectory(test/fuzz)
 endif()

@@ -15,6 +15,10 @@ packages=(
 if [[ "${ATLAS_WITH_BENCH_DEPS:-0}" == "1" ]]; then
   packages+=(python3-open3d python3-matplotlib python3-numpy)
 fi
+# The libFuzzer targets (deploy/fuzz.sh) need clang and its sanitizer runtimes.
+if [[ "${ATLAS_WITH_FUZZ_DEPS:-0}" == "1" ]]; then
+  packages+=(clang libclang-rt-14-dev)
+fi
 
 missing=()
 for p in "${packages[@]}"; do
