@@ -3,10 +3,24 @@ if(NOT TARGET atlasd)
   return()
 endif()
 
+# Starting and stopping a real atlasd, shared by these tests and the load generator.
+add_library(atlas_atlasd_process STATIC atlasd_process.cc)
+target_include_directories(atlas_atlasd_process PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+atlas_set_warnings(atlas_atlasd_process)
+
 atlas_add_test(test_integration
-  SOURCES
-    atlasd_process.cc
-    atlasd_integration_test.cc
-  LIBS atlas_server atlas_storage atlas_alignment)
+  SOURCES atlasd_integration_test.cc
+  LIBS atlas_atlasd_process atlas_server atlas_storage atlas_alignment)
 target_compile_definitions(test_integration PRIVATE ATLASD_PATH="$<TARGET_FILE:atlasd>")
 add_dependencies(test_integration atlasd)
+
+# SIGKILL at random moments during uploads, ten restarts; the file is checked with SQLite itself.
+find_package(SQLite3 REQUIRED)
+if(TARGET atlas_client)
+  atlas_add_test(test_crash_safety
+    SOURCES crash_safety_test.cc
+    LIBS atlas_atlasd_process atlas_client atlas_storage SQLite::SQLite3
+    TIMEOUT 900)
+  target_compile_definitions(test_crash_safety PRIVATE ATLASD_PATH="$<TARGET_FILE:atlasd>")
+  add_dependencies(test_crash_safety atlasd)
+endif()
