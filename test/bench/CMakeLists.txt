@@ -15,3 +15,7 @@ foreach(src ${atlas_benches})
 endforeach()
 # The alignment benchmark harness (scenario generator, suite runner, peer) lives beside; test/
 # adds it, since the end-to-end tests use it too.
+# The load generator: robots, queriers and watchers against a real atlasd.
+if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/load/CMakeLists.txt)
+  add_subdirectory(load)
+endif()
