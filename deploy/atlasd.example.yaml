@@ -14,6 +14,12 @@ queue_capacity: 256
 max_upload_bytes: 536870912
 # Decoded-octree cache for region queries, bytes (1 GiB); 0 disables the cache.
 cache_bytes: 1073741824
+# A region query is estimated before any work from the stored bounding boxes of the submaps it
+# would merge (cut by the box, at the region resolution); beyond these caps it is refused with
+# RESOURCE_EXHAUSTED. A resolution finer than the finest stored one is always refused.
+region_max_voxels: 40000000
+# Estimated size of the encoded region reply, bytes (256 MiB).
+region_max_reply_bytes: 268435456
 # trace, debug, info, warn, error, critical, off
 log_level: "info"
 # On SIGINT/SIGTERM: seconds running jobs get to finish before they are re-queued.

@@ -254,7 +254,8 @@ void SortKeepMax(std::vector<MortonVoxel>& voxels) {
       voxels.end());
 }
 
-void BuildFromSortedVoxels(octomap::OcTree& tree, const std::vector<MortonVoxel>& voxels) {
+void BuildFromSortedVoxels(octomap::OcTree& tree, const std::vector<MortonVoxel>& voxels,
+                           StopPoller* stop) {
   if (voxels.empty()) return;
   assert(tree.getRoot() == nullptr);
   std::array<octomap::OcTreeNode*, kTreeDepth + 1> path{};
@@ -262,6 +263,7 @@ void BuildFromSortedVoxels(octomap::OcTree& tree, const std::vector<MortonVoxel>
   uint64_t previous = 0;
   bool first = true;
   for (const MortonVoxel& voxel : voxels) {
+    if (stop != nullptr && stop->Stop()) return;
     int depth = 0;  // first depth whose node is not shared with the previous voxel's path
     if (!first) {
       const uint64_t diff = voxel.code ^ previous;

@@ -18,6 +18,7 @@
 #include <algorithm>
 #include <array>
 #include <cstdint>
+#include <functional>
 #include <vector>
 
 #include "atlas/alignment/box.h"
@@ -113,6 +114,30 @@ void ForEachLeaf(const octomap::OcTree& tree, const KeyBox* bbx, F f) {
   ForEachLeafRecurs(tree, root, 0, {0, 0, 0}, bbx, f);
 }
 
+// Asks an optional stop request once per kWorkPerPoll units of work (voxels or samples), so that
+// a long loop can give up quickly without paying for the question at every step. Once the
+// request answered true it stays stopped.
+class StopPoller {
+ public:
+  static constexpr size_t kWorkPerPoll = 4096;
+  explicit StopPoller(const std::function<bool()>& request) : request_(request) {}
+  // Counts `work` units; true once stopped.
+  bool Stop(size_t work = 1) {
+    if (stopped_ || !request_) return stopped_;
+    pending_ += work;
+    if (pending_ < kWorkPerPoll) return false;
+    pending_ = 0;
+    stopped_ = request_();
+    return stopped_;
+  }
+  bool stopped() const { return stopped_; }
+
+ private:
+  const std::function<bool()>& request_;
+  size_t pending_ = 0;
+  bool stopped_ = false;
+};
+
 // The root of `tree`, created (as an unknown inner node) when the tree is empty.
 octomap::OcTreeNode* EnsureRoot(octomap::OcTree& tree, bool* created = nullptr);
 
@@ -196,8 +221,10 @@ void SortKeepMax(std::vector<MortonVoxel>& voxels);
 // Creates one full-resolution leaf per voxel in an EMPTY tree, each node exactly once (the path
 // shared with the previous voxel is reused), instead of one root-to-leaf search per voxel.
 // `voxels` must be sorted by code without duplicates. Inner occupancy is NOT updated and
-// nothing is pruned: call UpdateInnerAndPrune() when done.
-void BuildFromSortedVoxels(octomap::OcTree& tree, const std::vector<MortonVoxel>& voxels);
+// nothing is pruned: call UpdateInnerAndPrune() when done. With `stop`, gives up (leaving a
+// partial tree) once it says so.
+void BuildFromSortedVoxels(octomap::OcTree& tree, const std::vector<MortonVoxel>& voxels,
+                           StopPoller* stop = nullptr);
 
 // Deletes the root when it is a childless node (left behind by a merge that wrote nothing into a
 // root it created), so that an empty result is an empty tree.

@@ -47,10 +47,11 @@ bool IsVoxelShift(const Transform& T_dst_src, double src_res, double out_res,
 }
 
 void ShiftLeaves(const octomap::OcTree& src, const KeyBox* src_bbx, const std::array<int, 3>& shift,
-                 const KeyBox& dst_keys, octomap::OcTree& out) {
+                 const KeyBox& dst_keys, octomap::OcTree& out, internal::StopPoller& stop) {
   internal::ForEachLeaf(
       src, src_bbx,
       [&](const octomap::OcTreeNode& node, const std::array<int, 3>& base, int depth) {
+        if (stop.Stop()) return;
         const int size = internal::NodeSize(depth);
         KeyBox moved;
         for (int a = 0; a < 3; ++a) {
@@ -69,7 +70,7 @@ void ShiftLeaves(const octomap::OcTree& src, const KeyBox* src_bbx, const std::a
 // voxel the higher log-odds wins: a thin wall moved off the grid must not vanish into the free
 // space beside it (obstacles are what the region map is used for).
 void FastResample(const octomap::OcTree& src, const KeyBox* src_bbx, const Transform& T_dst_src,
-                  const KeyBox& dst_keys, octomap::OcTree& out) {
+                  const KeyBox& dst_keys, octomap::OcTree& out, internal::StopPoller& stop) {
   const double src_res = src.getResolution();
   const double out_res = out.getResolution();
   const double step = 0.5 * std::min(src_res, out_res);
@@ -93,6 +94,7 @@ void FastResample(const octomap::OcTree& src, const KeyBox* src_bbx, const Trans
         const Eigen::Vector3d first = origin_dst + 0.5 * (dx + dy + dz);
         keys.clear();
         for (int iz = 0; iz < n; ++iz) {
+          if (stop.Stop(static_cast<size_t>(n) * n)) return;
           for (int iy = 0; iy < n; ++iy) {
             Eigen::Vector3d p = first + iz * dz + iy * dy;
             for (int ix = 0; ix < n; ++ix, p += dx) {
@@ -115,8 +117,9 @@ void FastResample(const octomap::OcTree& src, const KeyBox* src_bbx, const Trans
       });
   // One sort of all writes and one top-down build, instead of a root-to-leaf search per voxel
   // (node creation dominated); where leaves overlap the highest log-odds is kept, as before.
+  if (stop.stopped()) return;
   internal::SortKeepMax(voxels);
-  internal::BuildFromSortedVoxels(out, voxels);
+  internal::BuildFromSortedVoxels(out, voxels, &stop);
 }
 
 // Thesis 8.6, exact variant (inverse mapping): each output voxel centre is mapped back into the
@@ -128,7 +131,7 @@ void FastResample(const octomap::OcTree& src, const KeyBox* src_bbx, const Trans
 // known space moves by at most half a voxel, like the fast method's. Only output voxels that can
 // have a known neighbour are visited: those within one source voxel of a moved source leaf.
 void ExactResample(const octomap::OcTree& src, const KeyBox* src_bbx, const Transform& T_dst_src,
-                   const KeyBox& dst_keys, octomap::OcTree& out) {
+                   const KeyBox& dst_keys, octomap::OcTree& out, internal::StopPoller& stop) {
   const double src_res = src.getResolution();
   const double out_res = out.getResolution();
   std::vector<uint64_t> candidates;
@@ -143,6 +146,10 @@ void ExactResample(const octomap::OcTree& src, const KeyBox* src_bbx, const Tran
                                 .Intersect(dst_keys);
         if (keys.Empty()) return;
         for (int z = keys.min[2]; z <= keys.max[2]; ++z) {
+          if (stop.Stop(static_cast<size_t>(keys.max[0] - keys.min[0] + 1) *
+                        (keys.max[1] - keys.min[1] + 1))) {
+            return;
+          }
           for (int y = keys.min[1]; y <= keys.max[1]; ++y) {
             for (int x = keys.min[0]; x <= keys.max[0]; ++x) {
               candidates.push_back(internal::MortonCode(x, y, z));
@@ -150,6 +157,7 @@ void ExactResample(const octomap::OcTree& src, const KeyBox* src_bbx, const Tran
           }
         }
       });
+  if (stop.stopped()) return;
   std::sort(candidates.begin(), candidates.end());
   candidates.erase(std::unique(candidates.begin(), candidates.end()), candidates.end());
 
@@ -158,6 +166,7 @@ void ExactResample(const octomap::OcTree& src, const KeyBox* src_bbx, const Tran
   std::vector<internal::MortonVoxel> voxels;
   voxels.reserve(candidates.size());
   for (const uint64_t code : candidates) {
+    if (stop.Stop()) return;
     const octomap::OcTreeKey key = UnpackMorton(code);
     const Eigen::Vector3d p_dst(internal::KeyToCoord(out_res, key[0]),
                                 internal::KeyToCoord(out_res, key[1]),
@@ -193,7 +202,7 @@ void ExactResample(const octomap::OcTree& src, const KeyBox* src_bbx, const Tran
     if (weight_sum < kMinKnownWeight) continue;
     voxels.push_back({code, static_cast<float>(value_sum / weight_sum)});
   }
-  internal::BuildFromSortedVoxels(out, voxels);
+  internal::BuildFromSortedVoxels(out, voxels, &stop);
 }
 
 }  // namespace
@@ -223,15 +232,17 @@ std::unique_ptr<octomap::OcTree> TransformOctree(const octomap::OcTree& src,
     src_bbx_ptr = &src_bbx;
   }
 
+  internal::StopPoller stop(params.stop_requested);
   std::array<int, 3> shift{0, 0, 0};
   if (IsVoxelShift(T_dst_src, src_res, out_res, &shift)) {
     // Both methods are exact here (interpolation at voxel centres returns the voxel's value).
-    ShiftLeaves(src, src_bbx_ptr, shift, dst_keys, *out);
+    ShiftLeaves(src, src_bbx_ptr, shift, dst_keys, *out, stop);
   } else if (params.method == TransformMethod::kFast) {
-    FastResample(src, src_bbx_ptr, T_dst_src, dst_keys, *out);
+    FastResample(src, src_bbx_ptr, T_dst_src, dst_keys, *out, stop);
   } else {
-    ExactResample(src, src_bbx_ptr, T_dst_src, dst_keys, *out);
+    ExactResample(src, src_bbx_ptr, T_dst_src, dst_keys, *out, stop);
   }
+  if (stop.stopped()) return nullptr;
   // Inner occupancy and pruning in one pass (what updateInnerOccupancy() + prune() give).
   internal::UpdateInnerAndPrune(*out);
   return out;

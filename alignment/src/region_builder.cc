@@ -1,8 +1,10 @@
 #include "atlas/alignment/region_builder.h"
 
 #include <algorithm>
+#include <atomic>
 #include <cmath>
 #include <limits>
+#include <mutex>
 #include <thread>
 
 #include "absl/strings/str_cat.h"
@@ -37,6 +39,33 @@ bool IsPlaced(const RegionPart& part, double resolution) {
          1e-9;
 }
 
+// The caller's stop check shared by the workers: the first refusal is kept and stops them all.
+class StopLatch {
+ public:
+  explicit StopLatch(const StopCheck& check) : check_(check) {}
+
+  bool Stopped() {
+    if (stopped_.load(std::memory_order_relaxed)) return true;
+    if (!check_) return false;
+    absl::Status status = check_();
+    if (status.ok()) return false;
+    std::lock_guard<std::mutex> lock(mutex_);
+    if (status_.ok()) status_ = std::move(status);
+    stopped_ = true;
+    return true;
+  }
+  absl::Status status() const {
+    std::lock_guard<std::mutex> lock(mutex_);
+    return status_;
+  }
+
+ private:
+  const StopCheck& check_;
+  std::atomic<bool> stopped_{false};
+  mutable std::mutex mutex_;
+  absl::Status status_;
+};
+
 // What one worker builds from its share of the parts. Not finalised (inner occupancy stale, not
 // pruned) unless it is a single moved part, which TransformOctree finalised.
 struct Partial {
@@ -47,10 +76,11 @@ struct Partial {
 // Fuses one part into a worker's tree. Read only, shared by the workers.
 class PartFuser {
  public:
-  PartFuser(const Box& box_region, double resolution, const RegionParams& params)
+  PartFuser(const Box& box_region, double resolution, const RegionParams& params, StopLatch& stop)
       : box_region_(box_region),
         resolution_(resolution),
         params_(params),
+        stop_(stop),
         box_keys_(internal::KeysWithCentreInside(resolution, box_region)) {}
 
   void Add(const RegionPart& part, Partial& acc) const {
@@ -72,8 +102,10 @@ class PartFuser {
     transform.method = params_.transform;
     transform.resolution = resolution_;
     transform.crop_dst = &box_region_;
+    transform.stop_requested = [this] { return stop_.Stopped(); };
     std::unique_ptr<octomap::OcTree> moved =
         TransformOctree(*part.tree, part.T_region_submap, transform);
+    if (moved == nullptr) return;  // stopped
     if (acc.tree == nullptr) {
       acc.tree = std::move(moved);
       acc.finalised = true;
@@ -94,6 +126,7 @@ class PartFuser {
   const Box& box_region_;
   double resolution_;
   const RegionParams& params_;
+  StopLatch& stop_;
   internal::KeyBox box_keys_;
 };
 
@@ -144,24 +177,27 @@ absl::StatusOr<Region> BuildRegion(const std::vector<RegionPart>& parts, const B
   // its own tree, so no tree is shared between threads; the runs are then fused in order. The
   // sums are the sequential ones bracketed per run: equal unless a partial sum was clamped
   // (clamped addition is not associative), as any other order of the parts would be.
-  const PartFuser fuser(box_region, resolution, params);
+  StopLatch stop(params.stop);
+  const PartFuser fuser(box_region, resolution, params, stop);
   const size_t workers = std::max<size_t>(
       1, std::min<size_t>(static_cast<size_t>(std::max(1, params.threads)), used.size()));
   std::vector<Partial> partials(workers);
   auto work = [&](size_t w) {
     const size_t begin = used.size() * w / workers, end = used.size() * (w + 1) / workers;
-    for (size_t i = begin; i < end; ++i) fuser.Add(*used[i], partials[w]);
+    for (size_t i = begin; i < end && !stop.Stopped(); ++i) fuser.Add(*used[i], partials[w]);
   };
   std::vector<std::thread> threads;
   threads.reserve(workers - 1);
   for (size_t w = 1; w < workers; ++w) threads.emplace_back(work, w);
   work(0);
   for (std::thread& thread : threads) thread.join();
+  if (stop.Stopped()) return stop.status();  // the partials free their trees
 
   // The workers' trees fused depth-aware into the first; they are temporaries, so their
   // subtrees meeting unknown space are moved, not copied.
   Partial& result = partials[0];
   for (size_t w = 1; w < workers; ++w) {
+    if (stop.Stopped()) return stop.status();
     if (partials[w].tree == nullptr) continue;
     if (result.tree == nullptr) {
       result = std::move(partials[w]);
@@ -175,6 +211,7 @@ absl::StatusOr<Region> BuildRegion(const std::vector<RegionPart>& parts, const B
     region.tree = std::make_unique<octomap::OcTree>(resolution);
     return region;
   }
+  if (stop.Stopped()) return stop.status();
   // Inner occupancy and pruning once, for all parts.
   if (!result.finalised) internal::UpdateInnerAndPrune(*result.tree);
   region.tree = std::move(result.tree);

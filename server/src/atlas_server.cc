@@ -40,6 +40,8 @@ absl::StatusOr<std::unique_ptr<AtlasServer>> AtlasServer::Start(
   params.max_upload_bytes = config.max_upload_bytes;
   params.cache_bytes = config.cache_bytes;
   params.region_threads = params.workers;
+  params.region_limits.max_voxels = config.region_max_voxels;
+  params.region_limits.max_reply_bytes = config.region_max_reply_bytes;
   server->coordinator_ = std::make_unique<Coordinator>(params, std::move(*db), logger);
   if (auto status = server->coordinator_->Start(); !status.ok()) return status;
 

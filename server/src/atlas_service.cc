@@ -16,6 +16,18 @@ grpc::Status Invalid(const std::string& message) {
   return grpc::Status(grpc::StatusCode::INVALID_ARGUMENT, message);
 }
 
+// Stops the work of a call whose client has gone or whose deadline has passed. Safe to ask
+// from any thread while the call runs.
+alignment::StopCheck CallStop(const grpc::ServerContext& context) {
+  return [&context]() -> absl::Status {
+    if (context.deadline() <= std::chrono::system_clock::now()) {
+      return absl::DeadlineExceededError("the call's deadline passed");
+    }
+    if (context.IsCancelled()) return absl::CancelledError("the client cancelled the call");
+    return absl::OkStatus();
+  };
+}
+
 }  // namespace
 
 AtlasServiceImpl::AtlasServiceImpl(Coordinator& coordinator, std::shared_ptr<spdlog::logger> logger,
@@ -133,8 +145,13 @@ grpc::Status AtlasServiceImpl::QueryRegion(grpc::ServerContext* context,
     query.format = *format;
   }
   const auto start = std::chrono::steady_clock::now();
-  auto region = coordinator_.QueryRegion(query);
-  if (!region.ok()) return ToGrpcStatus(region.status());
+  auto region = coordinator_.QueryRegion(query, CallStop(*context));
+  if (!region.ok()) {
+    logger_->info("event=region_refused code={} error=\"{}\"",
+                  absl::StatusCodeToString(region.status().code()),
+                  std::string(region.status().message()));
+    return ToGrpcStatus(region.status());
+  }
   logger_->info("event=region reference={} parts={} nodes={} bytes={} ms={}",
                 region->reference_submap_id, region->submap_ids.size(), region->node_count,
                 region->bytes.size(),

@@ -6,6 +6,7 @@
 #include <cmath>
 #include <fstream>
 #include <limits>
+#include <map>
 #include <set>
 #include <sstream>
 #include <thread>
@@ -46,6 +47,17 @@ absl::StatusOr<int> SmallInteger(const YAML::Node& node, const std::string& key)
   return static_cast<int>(*value);
 }
 
+// The keys holding byte sizes and counts (non-negative integers), by name.
+const std::map<std::string, uint64_t ServerConfig::*>& CountKeys() {
+  static const std::map<std::string, uint64_t ServerConfig::*> keys = {
+      {"max_upload_bytes", &ServerConfig::max_upload_bytes},
+      {"cache_bytes", &ServerConfig::cache_bytes},
+      {"region_max_voxels", &ServerConfig::region_max_voxels},
+      {"region_max_reply_bytes", &ServerConfig::region_max_reply_bytes},
+  };
+  return keys;
+}
+
 const std::set<std::string>& LogLevels() {
   static const std::set<std::string> levels = {"trace", "debug",    "info", "warn",
                                                "error", "critical", "off"};
@@ -83,10 +95,10 @@ absl::StatusOr<ServerConfig> ParseConfigYaml(const std::string& yaml_text,
       auto number = SmallInteger(value, key);
       if (!number.ok()) return number.status();
       (key == "workers" ? config.workers : config.queue_capacity) = *number;
-    } else if (key == "max_upload_bytes" || key == "cache_bytes") {
+    } else if (auto count = CountKeys().find(key); count != CountKeys().end()) {
       auto number = NonNegativeInteger(value, key);
       if (!number.ok()) return number.status();
-      (key == "max_upload_bytes" ? config.max_upload_bytes : config.cache_bytes) = *number;
+      config.*(count->second) = *number;
     } else if (key == "shutdown_grace_seconds") {
       auto seconds = ScalarAs<double>(value, key, "a number of seconds");
       if (!seconds.ok()) return seconds.status();
@@ -94,7 +106,8 @@ absl::StatusOr<ServerConfig> ParseConfigYaml(const std::string& yaml_text,
     } else {
       return BadKey(key,
                     "unknown key (known: listen, db, workers, queue_capacity, "
-                    "max_upload_bytes, cache_bytes, log_level, shutdown_grace_seconds)");
+                    "max_upload_bytes, cache_bytes, region_max_voxels, region_max_reply_bytes, "
+                    "log_level, shutdown_grace_seconds)");
     }
   }
   return config;
@@ -138,6 +151,8 @@ absl::Status ValidateConfig(const ServerConfig& config) {
   if (config.workers > 1024) return BadKey("workers", "must be <= 1024");
   if (config.queue_capacity < 1) return BadKey("queue_capacity", "must be >= 1");
   if (config.max_upload_bytes < 1) return BadKey("max_upload_bytes", "must be >= 1");
+  if (config.region_max_voxels < 1) return BadKey("region_max_voxels", "must be >= 1");
+  if (config.region_max_reply_bytes < 1) return BadKey("region_max_reply_bytes", "must be >= 1");
   if (LogLevels().count(config.log_level) == 0) {
     return BadKey("log_level", absl::StrCat("'", config.log_level,
                                             "' is not one of trace, debug, info, warn, error, "

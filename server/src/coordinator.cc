@@ -36,7 +36,8 @@ Coordinator::Coordinator(const Params& params, std::unique_ptr<storage::AtlasDb>
       db_(std::move(db)),
       cache_(OctreeCache::Params{params.cache_bytes}),
       runner_(db_, cache_, events_, logger_, stopping_),
-      regions_(db_, cache_, RegionService::Params{params.region_threads, true}),
+      regions_(db_, cache_,
+               RegionService::Params{params.region_threads, true, params.region_limits}),
       pool_(WorkerPool::Params{params.workers, params.queue_capacity}) {}
 
 Coordinator::~Coordinator() { Shutdown(std::chrono::milliseconds(0)); }
@@ -204,8 +205,12 @@ absl::StatusOr<GraphModel> Coordinator::Graph() {
   });
 }
 
-absl::StatusOr<RegionResult> Coordinator::QueryRegion(const RegionQuery& query) {
-  return regions_.Query(query);
+absl::StatusOr<RegionResult> Coordinator::QueryRegion(const RegionQuery& query,
+                                                      const alignment::StopCheck& stop) {
+  return regions_.Query(query, [this, &stop]() -> absl::Status {
+    if (stopping_) return absl::UnavailableError("atlasd is shutting down");
+    return stop ? stop() : absl::OkStatus();
+  });
 }
 
 absl::StatusOr<storage::JobRecord> Coordinator::GetJob(uint64_t job_id) {

@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include <atomic>
 #include <cmath>
 #include <cstdio>
 #include <fstream>
@@ -409,6 +410,69 @@ TEST(RegionBuilderTest, PlaceSubmapRejectsBadInputAndMovesTheTree) {
   const octomap::OcTreeNode* moved = (*placed)->search(0.25, 0.05, 0.05);
   ASSERT_NE(moved, nullptr);
   EXPECT_FLOAT_EQ(moved->getLogOdds(), 1.0f);
+}
+
+// A stop check counting how often the build asks it; it refuses from call `refuse_at` on.
+struct CountingStop {
+  std::atomic<int> calls{0};
+  int refuse_at = std::numeric_limits<int>::max();
+  absl::StatusCode code = absl::StatusCode::kCancelled;
+
+  StopCheck Check() {
+    return [this]() -> absl::Status {
+      if (++calls < refuse_at) return absl::OkStatus();
+      return absl::Status(code, "stopped by the test");
+    };
+  }
+};
+
+TEST_F(RegionGeb079Test, StopCheckIsAskedInsideOnePartAndStopsTheBuild) {
+  // One part, turned so that every leaf is resampled (the long path).
+  const std::vector<RegionPart> parts{
+      {"map", map_.get(), MakeTransform(30, 0, Eigen::Vector3d(0.3, 0.1, 0))}};
+  const Box box = TransformBox(parts[0].T_region_submap, bounds_);
+
+  CountingStop never;
+  RegionParams params;
+  params.stop = never.Check();
+  auto whole = BuildRegion(parts, box, params);
+  ASSERT_TRUE(whole.ok()) << whole.status();
+  EXPECT_GT(whole->tree->size(), 0u);
+  // Asked many times while the one part is moved, not only between parts.
+  const int asked = never.calls.load();
+  EXPECT_GT(asked, 20);
+
+  for (const absl::StatusCode code :
+       {absl::StatusCode::kCancelled, absl::StatusCode::kDeadlineExceeded}) {
+    CountingStop halfway;
+    halfway.refuse_at = asked / 2;
+    halfway.code = code;
+    params.stop = halfway.Check();
+    auto stopped = BuildRegion(parts, box, params);
+    ASSERT_FALSE(stopped.ok());
+    EXPECT_EQ(stopped.status().code(), code);
+    EXPECT_EQ(stopped.status().message(), "stopped by the test");
+    // Once refused, the build asks no more than the workers' last questions.
+    EXPECT_LE(halfway.calls.load(), asked / 2 + 2);
+  }
+}
+
+TEST_F(RegionGeb079Test, StoppedTransformReturnsNullAndAnUnstoppedOneIsUnchanged) {
+  const Transform T = MakeTransform(20, 0, Eigen::Vector3d::Zero());
+  for (const TransformMethod method : {TransformMethod::kFast, TransformMethod::kExact}) {
+    OctreeTransformParams params;
+    params.method = method;
+    params.resolution = 2 * res_;
+    const auto plain = TransformOctree(*map_, T, params);
+    int asked = 0;
+    params.stop_requested = [&asked] { return ++asked < 0; };  // never true
+    const auto polled = TransformOctree(*map_, T, params);
+    ASSERT_NE(polled, nullptr);
+    EXPECT_GT(asked, 0);
+    EXPECT_EQ(polled->size(), plain->size());
+    params.stop_requested = [] { return true; };
+    EXPECT_EQ(TransformOctree(*map_, T, params), nullptr);
+  }
 }
 
 }  // namespace

@@ -16,6 +16,7 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <future>
 #include <iostream>
 #include <map>
 #include <thread>
@@ -110,9 +111,11 @@ class AtlasdIntegrationTest : public ::testing::Test {
                alignment::EncodeOctree(*moved, alignment::OctreeFormat::kBinary)};
   }
 
-  void Start(AtlasdProcess* process, const std::string& name) {
-    *process = SpawnAtlasd(ATLASD_PATH, {"--db", db_, "--listen", "127.0.0.1:0", "--workers", "2"},
-                           dir_ + "/" + name, kWait);
+  void Start(AtlasdProcess* process, const std::string& name,
+             const std::vector<std::string>& extra_args = {}) {
+    std::vector<std::string> args = {"--db", db_, "--listen", "127.0.0.1:0", "--workers", "2"};
+    args.insert(args.end(), extra_args.begin(), extra_args.end());
+    *process = SpawnAtlasd(ATLASD_PATH, args, dir_ + "/" + name, kWait);
     ASSERT_GT(process->pid, 0) << ReadWholeFile(process->stderr_path);
     ASSERT_FALSE(process->address.empty()) << ReadWholeFile(process->stderr_path);
     EXPECT_NE(ReadWholeFile(process->stdout_path).find("atlasd listening on " + process->address),
@@ -445,6 +448,41 @@ TEST_F(AtlasdIntegrationTest, InvalidConfigIsRefusedNamingTheKey) {
   if (bad.pid > 0) StopAtlasd(bad, SIGKILL, std::chrono::seconds(5));
   EXPECT_TRUE(bad.address.empty());
   EXPECT_NE(ReadWholeFile(dir_ + "/bad_config.err").find("queue_capacity"), std::string::npos);
+}
+
+TEST_F(AtlasdIntegrationTest, SigtermStopsARunningRegionQueryAndExits) {
+  const std::string config = dir_ + "/atlasd.yaml";
+  {
+    std::ofstream out(config);
+    // Caps raised so that a long query is allowed to start.
+    out << "shutdown_grace_seconds: 1\nregion_max_voxels: 2000000000\n"
+        << "region_max_reply_bytes: 4294967296\n";
+  }
+  Start(&first_, "first", {"--config", config});
+  // The whole map, and copies of it turned and shifted about it: a region over all of them
+  // resamples every copy, which takes far longer than the shutdown grace.
+  const Box everything = Slab(-0.1, 1.1, -0.1, 1.1);
+  const Cut base = MakeCut("base", "robot-a", everything, GridPose(0, 0, 0, 0));
+  ASSERT_NE(Upload(base, UnknownHint()), 0u);
+  for (int i = 1; i <= 12; ++i) {
+    const Cut copy =
+        MakeCut("copy" + std::to_string(i), "robot-a", everything, GridPose(i % 4, i, -i, 0));
+    ASSERT_NE(Upload(copy, RelativeHint("base", copy.T_map_submap)), 0u);
+  }
+  std::future<Region> query = std::async(std::launch::async, [&] {
+    return Query(alignment::TransformBox(Transform::Identity(), everything), "base");
+  });
+  std::this_thread::sleep_for(std::chrono::milliseconds(300));
+
+  const std::optional<int> stopped = StopAtlasd(first_, SIGTERM, std::chrono::seconds(60));
+  ASSERT_TRUE(stopped.has_value());
+  EXPECT_TRUE(WIFEXITED(*stopped) && WEXITSTATUS(*stopped) == 0);
+  EXPECT_FALSE(query.get().status.ok());
+  // The server's side of the query was stopped, not run to its end.
+  const std::string log = ReadWholeFile(first_.stderr_path);
+  EXPECT_NE(log.find("event=region_refused code="), std::string::npos) << log;
+  EXPECT_EQ(log.find("event=region reference="), std::string::npos) << log;
+  EXPECT_NE(log.find("event=shutdown_done"), std::string::npos) << log;
 }
 
 }  // namespace

@@ -12,6 +12,7 @@ atlas_add_test(test_server_units
     graph_model_test.cc
     hint_edges_test.cc
     octree_cache_test.cc
+    region_budget_test.cc
     worker_pool_test.cc
   LIBS atlas_server)
 
@@ -19,4 +20,5 @@ atlas_add_test(test_server_grpc
   SOURCES
     server_bad_input_test.cc
     server_flow_test.cc
+    server_region_limits_test.cc
   LIBS atlas_server)

@@ -16,6 +16,8 @@ TEST(ConfigTest, ValidYamlOverridesDefaults) {
       "queue_capacity: 17\n"
       "max_upload_bytes: 1000\n"
       "cache_bytes: 0\n"
+      "region_max_voxels: 1234\n"
+      "region_max_reply_bytes: 5678\n"
       "log_level: debug\n"
       "shutdown_grace_seconds: 2.5\n",
       ServerConfig{});
@@ -26,6 +28,8 @@ TEST(ConfigTest, ValidYamlOverridesDefaults) {
   EXPECT_EQ(config->queue_capacity, 17);
   EXPECT_EQ(config->max_upload_bytes, 1000u);
   EXPECT_EQ(config->cache_bytes, 0u);
+  EXPECT_EQ(config->region_max_voxels, 1234u);
+  EXPECT_EQ(config->region_max_reply_bytes, 5678u);
   EXPECT_EQ(config->log_level, "debug");
   EXPECT_DOUBLE_EQ(config->shutdown_grace_seconds, 2.5);
   EXPECT_TRUE(ValidateConfig(*config).ok());
@@ -101,6 +105,12 @@ TEST(ConfigTest, BadValuesFailValidationNamingTheKey) {
   c = {};
   c.max_upload_bytes = 0;
   cases.push_back({"max_upload_bytes", c});
+  c = {};
+  c.region_max_voxels = 0;
+  cases.push_back({"region_max_voxels", c});
+  c = {};
+  c.region_max_reply_bytes = 0;
+  cases.push_back({"region_max_reply_bytes", c});
   c = {};
   c.shutdown_grace_seconds = -1;
   cases.push_back({"shutdown_grace_seconds", c});

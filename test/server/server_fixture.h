@@ -49,6 +49,17 @@ inline v1::UploadHeader Header(const std::string& robot, const std::string& subm
   return header;
 }
 
+// A header whose pose is T_reference_submap relative to a stored submap.
+inline v1::UploadHeader RelativeHeader(const std::string& robot, const std::string& submap,
+                                       const std::string& reference,
+                                       const Eigen::Matrix4d& T_reference_submap) {
+  v1::UploadHeader header = Header(robot, submap);
+  header.mutable_pose()->mutable_relative()->set_reference_submap_id(reference);
+  *header.mutable_pose()->mutable_relative()->mutable_t_reference_submap() =
+      MatrixProto(T_reference_submap);
+  return header;
+}
+
 inline grpc::Status Upload(v1::AtlasService::Stub& stub, const v1::UploadHeader& header,
                            const std::string& bytes, v1::UploadSubmapResponse* response,
                            size_t chunk = 1u << 20) {

@@ -10,6 +10,7 @@
 
 #include <octomap/OcTree.h>
 
+#include <functional>
 #include <memory>
 
 #include "atlas/alignment/box.h"
@@ -23,10 +24,14 @@ struct OctreeTransformParams {
   TransformMethod method = TransformMethod::kFast;
   double resolution = 0.0;        // output voxel edge, metres; 0 = the source's
   const Box* crop_dst = nullptr;  // optional: keep only output voxels inside this box (dst frame)
+  // Optional: asked every few thousand voxels; once it answers true the transform gives up.
+  // Called from the calling thread only.
+  std::function<bool()> stop_requested;
 };
 
 // Returns the source tree moved into frame dst: out(p_dst) = src(T_dst_src^-1 * p_dst).
-// The result is pruned and has its inner occupancy updated.
+// The result is pruned and has its inner occupancy updated. Null when stop_requested answered
+// true (what was built is freed).
 std::unique_ptr<octomap::OcTree> TransformOctree(const octomap::OcTree& src,
                                                  const Transform& T_dst_src,
                                                  const OctreeTransformParams& params = {});

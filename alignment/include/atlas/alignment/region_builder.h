@@ -20,6 +20,7 @@
 
 #include <octomap/OcTree.h>
 
+#include <functional>
 #include <memory>
 #include <string>
 #include <vector>
@@ -38,6 +39,11 @@ struct RegionPart {
   Transform T_region_submap = Transform::Identity();  // identity for a placed tree
 };
 
+// Asked during a build (every few thousand voxels, from the build's threads, so it must be
+// thread-safe): OK lets the build go on; any other status stops it, and the build frees what it
+// made and returns that status.
+using StopCheck = std::function<absl::Status()>;
+
 struct RegionParams {
   double resolution = 0.0;  // metres; 0 = the finest resolution among the parts used
   TransformMethod transform = TransformMethod::kFast;
@@ -46,6 +52,7 @@ struct RegionParams {
   // runs are then fused in order. Log-odds equal the one-thread result's except where a
   // partial sum hit a clamping threshold (clamped fusion depends on the order of the parts).
   int threads = 1;
+  StopCheck stop;  // optional: none = the build runs to its end
 };
 
 struct Region {
@@ -53,8 +60,9 @@ struct Region {
   std::vector<std::string> used_parts;    // names of the parts that met the box
 };
 
-// INVALID_ARGUMENT for an invalid box (min > max, NaN, infinite) or a non-positive resolution.
-// A box that meets no part gives an empty tree at the requested (or finest) resolution.
+// INVALID_ARGUMENT for an invalid box (min > max, NaN, infinite) or a non-positive resolution;
+// the stop check's status when it stopped the build. A box that meets no part gives an empty
+// tree at the requested (or finest) resolution.
 absl::StatusOr<Region> BuildRegion(const std::vector<RegionPart>& parts, const Box& box_region,
                                    const RegionParams& params = {});
 

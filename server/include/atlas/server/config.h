@@ -20,8 +20,12 @@ struct ServerConfig {
   int queue_capacity = 256;  // jobs queued or running at once (beyond: RESOURCE_EXHAUSTED)
   uint64_t max_upload_bytes = 512ull << 20;  // largest accepted octree upload, bytes
   uint64_t cache_bytes = 1ull << 30;         // decoded-octree cache capacity, bytes; 0 = no cache
-  std::string log_level = "info";            // trace, debug, info, warn, error, critical, off
-  double shutdown_grace_seconds = 10.0;      // SIGINT/SIGTERM: time for running jobs to finish, s
+  // A region query estimated (from the stored bounding boxes) to build more voxels or a larger
+  // reply than these is refused with RESOURCE_EXHAUSTED before any work.
+  uint64_t region_max_voxels = 40'000'000;         // voxels at the region resolution
+  uint64_t region_max_reply_bytes = 256ull << 20;  // encoded region octree, bytes
+  std::string log_level = "info";                  // trace, debug, info, warn, error, critical, off
+  double shutdown_grace_seconds = 10.0;  // SIGINT/SIGTERM: time for running jobs to finish, s
 };
 
 // Parses YAML text (a mapping of the keys of ServerConfig) over `base`. An unknown key, a value of

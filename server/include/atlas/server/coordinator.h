@@ -37,6 +37,7 @@ class Coordinator {
     uint64_t max_upload_bytes = 512ull << 20;  // largest octree upload, bytes
     uint64_t cache_bytes = 1ull << 30;         // decoded-octree cache, bytes
     int region_threads = 1;                    // threads fusing the parts of one region query
+    RegionLimits region_limits;                // what one region query may build and return
   };
   Coordinator(const Params& params, std::unique_ptr<storage::AtlasDb> db,
               std::shared_ptr<spdlog::logger> logger);
@@ -59,7 +60,10 @@ class Coordinator {
       const std::string& submap_id, uint32_t version);
   // Latest versions (optionally of one robot) with their components.
   absl::StatusOr<GraphModel> Graph();
-  absl::StatusOr<RegionResult> QueryRegion(const RegionQuery& query);
+  // `stop` (optional) is asked during the build, and so is the stopping flag: UNAVAILABLE once
+  // Shutdown began.
+  absl::StatusOr<RegionResult> QueryRegion(const RegionQuery& query,
+                                           const alignment::StopCheck& stop = {});
   absl::StatusOr<storage::JobRecord> GetJob(uint64_t job_id);
   absl::StatusOr<std::vector<storage::JobRecord>> ListJobs(bool active_only);
 
