@@ -1,11 +1,12 @@
-// AtlasDb: opening, submaps, deletes, anchor pins and counts. Edges are in atlas_db_edges.cc,
-// jobs in atlas_db_jobs.cc.
+// AtlasDb: opening, submaps, deletes, anchor pins, backup and counts. Edges are in
+// atlas_db_edges.cc, jobs in atlas_db_jobs.cc.
 #include "atlas/storage/atlas_db.h"
 
 #include <utility>
 
 #include "anchor_table.h"
 #include "atlas_db_impl.h"
+#include "backup.h"
 #include "clock.h"
 #include "connection.h"
 #include "edge_table.h"
@@ -136,6 +137,15 @@ absl::Status AtlasDb::PinAnchor(std::string_view submap_id) {
 
 absl::StatusOr<std::vector<AtlasDb::AnchorPin>> AtlasDb::ListAnchorPins() {
   return internal::SelectAnchorPins(impl_->db());
+}
+
+absl::StatusOr<AtlasDb::BackupReport> AtlasDb::Backup(const std::string& dest_path) {
+  return Backup(dest_path, BackupParams{});
+}
+
+absl::StatusOr<AtlasDb::BackupReport> AtlasDb::Backup(const std::string& dest_path,
+                                                      const BackupParams& params) {
+  return internal::BackupDatabase(impl_->db(), dest_path, params);
 }
 
 absl::StatusOr<AtlasDb::Counts> AtlasDb::CountAll() {

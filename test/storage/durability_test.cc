@@ -18,16 +18,10 @@ namespace {
 
 using ::testing::HasSubstr;
 using testing_util::MakeSubmap;
+using testing_util::OpenFile;
 using testing_util::PatternedBytes;
 using testing_util::RawDb;
 using testing_util::ScopedTempDir;
-
-absl::StatusOr<std::unique_ptr<AtlasDb>> OpenFile(const std::string& path) {
-  AtlasDb::Params params;
-  params.path = path;
-  params.busy_timeout_ms = 10000;
-  return AtlasDb::Open(params);
-}
 
 TEST(storage_SchemaTest, NewDatabaseGetsTheCurrentSchemaVersion) {
   AtlasDb::Params memory;

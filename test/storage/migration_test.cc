@@ -17,6 +17,7 @@ namespace {
 using ::testing::HasSubstr;
 using testing_util::MakeEdge;
 using testing_util::MakeSubmap;
+using testing_util::OpenFile;
 using testing_util::RawDb;
 using testing_util::ScopedTempDir;
 
@@ -72,12 +73,6 @@ void WriteVersion1Database(const std::string& path) {
       "INSERT INTO jobs (submap_id, version, state, stage, reason, created_ms, updated_ms) "
       "VALUES ('a', 2, 1, '', '', 300, 300);";
   ASSERT_EQ(raw.Exec(sql), "");
-}
-
-absl::StatusOr<std::unique_ptr<AtlasDb>> OpenFile(const std::string& path) {
-  AtlasDb::Params params;
-  params.path = path;
-  return AtlasDb::Open(params);
 }
 
 TEST(storage_MigrationTest, Version1DatabaseMigratesKeepingEveryRowAndId) {

@@ -55,6 +55,13 @@ std::string PatternedBytes(size_t size, uint32_t seed) {
   return bytes;
 }
 
+absl::StatusOr<std::unique_ptr<AtlasDb>> OpenFile(const std::string& path) {
+  AtlasDb::Params params;
+  params.path = path;
+  params.busy_timeout_ms = 10000;
+  return AtlasDb::Open(params);
+}
+
 RawDb::RawDb(const std::string& path) {
   if (sqlite3_open_v2(path.c_str(), &db_, SQLITE_OPEN_READWRITE | SQLITE_OPEN_CREATE, nullptr) !=
       SQLITE_OK) {

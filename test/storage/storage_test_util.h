@@ -61,6 +61,9 @@ EdgeRecord MakeEdge(const std::string& from, const std::string& to,
 // `size` deterministic pseudo-random bytes (every byte value occurs, zeros included).
 std::string PatternedBytes(size_t size, uint32_t seed);
 
+// AtlasDb::Open on a file, waiting up to 10 s for another connection's lock.
+absl::StatusOr<std::unique_ptr<AtlasDb>> OpenFile(const std::string& path);
+
 // A second, plain SQLite connection to a database file (closed on destruction).
 class RawDb {
  public:

@@ -150,6 +150,35 @@ class AtlasDb {
   absl::Status UpdateJob(uint64_t job_id, JobState state, std::string_view stage,
                          std::string_view reason);
 
+  // An online copy of the whole database at `dest_path`, made with SQLite's backup API while
+  // other connections go on reading and writing. The copy holds every transaction committed
+  // before the call (and possibly later ones: it is one consistent snapshot). It is written to
+  // `dest_path`.tmp, checked (PRAGMA quick_check) and renamed over `dest_path`, so a crash
+  // leaves either the old file or the whole copy there, never a part. The copy is one
+  // self-contained file (rollback journal; Open() turns it back to WAL), so restoring is: stop
+  // the server, put the copy in place of the database file (removing its -wal and -shm), start.
+  // INVALID_ARGUMENT for an empty path, bad params, or the database's own files as destination;
+  // UNAVAILABLE when other connections kept the copy locked out; the file system's error
+  // otherwise. On error `dest_path` is left as it was.
+  struct BackupParams {
+    // Pages per copy step (SQLite pages are 4 KiB by default); -1 copies all in one step.
+    // Small steps keep each read snapshot short, so the -wal file can be checkpointed meanwhile.
+    int pages_per_step = 256;
+    int pause_ms = 1;  // pause between steps (ms), and before retrying a step refused by a lock
+    // A write by another connection restarts the copy from its first page; after this many
+    // restarts the rest is copied in one step, from one snapshot (WAL writers are not blocked).
+    int max_restarts = 8;
+    int max_busy_retries = 1000;  // steps refused by a lock before giving up (UNAVAILABLE)
+  };
+  struct BackupReport {
+    uint64_t pages = 0;                 // pages in the copy
+    uint64_t bytes = 0;                 // size of the copy's file
+    int restarts = 0;                   // times other connections' writes restarted the copy
+    bool finished_in_one_step = false;  // max_restarts was reached
+  };
+  absl::StatusOr<BackupReport> Backup(const std::string& dest_path);
+  absl::StatusOr<BackupReport> Backup(const std::string& dest_path, const BackupParams& params);
+
   struct Counts {
     uint64_t robots = 0;
     uint64_t submaps = 0;  // distinct submap ids
