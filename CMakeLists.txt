@@ -21,6 +21,7 @@ find_package(Threads REQUIRED)
 find_package(Eigen3 REQUIRED NO_MODULE)
 find_package(absl REQUIRED)
 
+add_subdirectory(common)
 add_subdirectory(proto)
 add_subdirectory(alignment)
 add_subdirectory(storage)

@@ -20,6 +20,11 @@ cache_bytes: 1073741824
 region_max_voxels: 40000000
 # Estimated size of the encoded region reply, bytes (256 MiB).
 region_max_reply_bytes: 268435456
+# Upload streams open at once; one more gets RESOURCE_EXHAUSTED.
+max_concurrent_uploads: 64
+# WatchJobs streams open at once (a watcher holds no server thread); one more gets
+# RESOURCE_EXHAUSTED.
+max_watchers: 256
 # trace, debug, info, warn, error, critical, off
 log_level: "info"
 # On SIGINT/SIGTERM: seconds running jobs get to finish before they are re-queued.

@@ -19,7 +19,7 @@ target_include_directories(atlas_server
 target_link_libraries(atlas_server
   PUBLIC atlas_proto atlas_storage atlas_alignment absl::strings Boost::boost spdlog::spdlog
          Threads::Threads
-  PRIVATE yaml-cpp CLI11::CLI11)
+  PRIVATE atlas_common yaml-cpp CLI11::CLI11)
 target_compile_definitions(atlas_server PRIVATE ATLAS_VERSION="${PROJECT_VERSION}")
 atlas_set_warnings(atlas_server)
 

@@ -27,7 +27,7 @@ endfunction()
 # server's end-to-end tests, so it is built with the tests.
 add_subdirectory(bench/harness)
 
-foreach(dir alignment storage server client integration)
+foreach(dir common alignment storage server client integration)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/CMakeLists.txt)
     add_subdirectory(${dir})
   endif()

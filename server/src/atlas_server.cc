@@ -48,7 +48,11 @@ absl::StatusOr<std::unique_ptr<AtlasServer>> AtlasServer::Start(
   const int64_t now_ms = std::chrono::duration_cast<std::chrono::milliseconds>(
                              std::chrono::system_clock::now().time_since_epoch())
                              .count();
-  server->service_ = std::make_unique<AtlasServiceImpl>(*server->coordinator_, logger, now_ms);
+  AtlasServiceImpl::Params service_params;
+  service_params.max_concurrent_uploads = static_cast<int>(config.max_concurrent_uploads);
+  service_params.max_watchers = static_cast<int>(config.max_watchers);
+  server->service_ =
+      std::make_unique<AtlasServiceImpl>(*server->coordinator_, logger, now_ms, service_params);
 
   grpc::EnableDefaultHealthCheckService(true);
   grpc::ServerBuilder builder;

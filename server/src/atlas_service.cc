@@ -5,9 +5,11 @@
 #include <chrono>
 
 #include "absl/strings/str_cat.h"
+#include "atlas/common/printable.h"
 #include "atlas/server/conversions.h"
 #include "atlas/server/dot_writer.h"
 #include "atlas/server/error_mapping.h"
+#include "atlas/server/id_check.h"
 
 namespace atlas::server {
 namespace {
@@ -31,21 +33,30 @@ alignment::StopCheck CallStop(const grpc::ServerContext& context) {
 }  // namespace
 
 AtlasServiceImpl::AtlasServiceImpl(Coordinator& coordinator, std::shared_ptr<spdlog::logger> logger,
-                                   int64_t started_unix_ms)
-    : coordinator_(coordinator), logger_(std::move(logger)), started_unix_ms_(started_unix_ms) {}
+                                   int64_t started_unix_ms, const Params& params)
+    : coordinator_(coordinator),
+      logger_(std::move(logger)),
+      started_unix_ms_(started_unix_ms),
+      uploads_(params.max_concurrent_uploads),
+      watchers_(params.max_watchers) {}
 
-grpc::Status AtlasServiceImpl::UploadSubmap(grpc::ServerContext* /*context*/,
+grpc::Status AtlasServiceImpl::UploadSubmap(grpc::ServerContext* context,
                                             grpc::ServerReader<v1::UploadSubmapRequest>* reader,
                                             v1::UploadSubmapResponse* response) {
-  const uint64_t limit = coordinator_.params().max_upload_bytes;
+  // Each open upload holds a server thread and its bytes: their number is capped.
+  if (!uploads_.TryTake()) {
+    return ToGrpcStatus(absl::ResourceExhaustedError(
+        absl::StrCat("too many uploads in progress (max_concurrent_uploads ", uploads_.max_open(),
+                     "); retry later")));
+  }
+  const std::unique_ptr<StreamSlots, void (*)(StreamSlots*)> slot(
+      &uploads_, [](StreamSlots* slots) { slots->Give(); });
   v1::UploadSubmapRequest message;
   if (!reader->Read(&message)) return Invalid("upload stream is empty: send the header first");
   if (!message.has_header()) return Invalid("the first upload message must be the header");
   const v1::UploadHeader header = message.header();
-  if (header.total_bytes() > limit) {
-    return grpc::Status(grpc::StatusCode::RESOURCE_EXHAUSTED,
-                        absl::StrCat("announced upload of ", header.total_bytes(),
-                                     " bytes exceeds max_upload_bytes (", limit, ")"));
+  if (auto size = coordinator_.CheckUploadSize(header.total_bytes()); !size.ok()) {
+    return ToGrpcStatus(size);
   }
   storage::SubmapRecord submap;
   submap.robot_id = header.robot_id();
@@ -62,21 +73,24 @@ grpc::Status AtlasServiceImpl::UploadSubmap(grpc::ServerContext* /*context*/,
   while (reader->Read(&message)) {
     if (message.has_header()) return Invalid("a second header arrived in the upload stream");
     // Enforced as chunks arrive: an oversized upload is refused before it is all in memory.
-    if (bytes.size() + message.chunk().size() > limit) {
-      return grpc::Status(grpc::StatusCode::RESOURCE_EXHAUSTED,
-                          absl::StrCat("upload exceeds max_upload_bytes (", limit, ")"));
+    if (auto size = coordinator_.CheckUploadSize(bytes.size() + message.chunk().size());
+        !size.ok()) {
+      return ToGrpcStatus(size);
     }
     bytes.append(message.chunk());
   }
+  // A stream that ended because the client cancelled stores nothing, however much arrived.
+  if (auto stop = CallStop(*context)(); !stop.ok()) return ToGrpcStatus(stop);
   if (header.total_bytes() > 0 && bytes.size() != header.total_bytes()) {
     return Invalid(absl::StrCat("header announced ", header.total_bytes(), " bytes but ",
                                 bytes.size(), " arrived"));
   }
-  auto inserted = coordinator_.Upload(std::move(submap), std::move(bytes));
+  auto inserted = coordinator_.Upload(std::move(submap), std::move(bytes), CallStop(*context));
   if (!inserted.ok()) {
-    logger_->info("event=upload_refused submap_id={} code={} error=\"{}\"", header.submap_id(),
+    logger_->info("event=upload_refused submap_id={} code={} error=\"{}\"",
+                  common::Printable(header.submap_id()),
                   absl::StatusCodeToString(inserted.status().code()),
-                  std::string(inserted.status().message()));
+                  common::Printable(std::string(inserted.status().message())));
     return ToGrpcStatus(inserted.status());
   }
   response->set_submap_id(inserted->submap.submap_id);
@@ -98,6 +112,9 @@ grpc::Status AtlasServiceImpl::DeleteSubmap(grpc::ServerContext* /*context*/,
 grpc::Status AtlasServiceImpl::ListSubmaps(grpc::ServerContext* /*context*/,
                                            const v1::ListSubmapsRequest* request,
                                            v1::ListSubmapsResponse* response) {
+  if (auto status = CheckOptionalId(request->robot_id(), "robot_id"); !status.ok()) {
+    return ToGrpcStatus(status);
+  }
   auto graph = coordinator_.Graph();
   if (!graph.ok()) return ToGrpcStatus(graph.status());
   for (const auto& node : graph->nodes) {
@@ -149,7 +166,7 @@ grpc::Status AtlasServiceImpl::QueryRegion(grpc::ServerContext* context,
   if (!region.ok()) {
     logger_->info("event=region_refused code={} error=\"{}\"",
                   absl::StatusCodeToString(region.status().code()),
-                  std::string(region.status().message()));
+                  common::Printable(std::string(region.status().message())));
     return ToGrpcStatus(region.status());
   }
   logger_->info("event=region reference={} parts={} nodes={} bytes={} ms={}",
@@ -218,34 +235,9 @@ grpc::Status AtlasServiceImpl::ListJobs(grpc::ServerContext* /*context*/,
   return grpc::Status::OK;
 }
 
-grpc::Status AtlasServiceImpl::WatchJobs(grpc::ServerContext* context,
-                                         const v1::WatchJobsRequest* request,
-                                         grpc::ServerWriter<v1::Job>* writer) {
-  // Take the sequence number first: a change after it is sent again rather than missed.
-  uint64_t seen = coordinator_.events().LatestSeq();
-  const uint64_t wanted = request->job_id();
-  if (wanted != 0) {
-    auto job = coordinator_.GetJob(wanted);
-    if (!job.ok()) return ToGrpcStatus(job.status());
-    if (!writer->Write(JobToProto(*job))) return grpc::Status::OK;
-  } else {
-    auto jobs = coordinator_.ListJobs(false);
-    if (!jobs.ok()) return ToGrpcStatus(jobs.status());
-    for (const auto& job : *jobs) {
-      if (!writer->Write(JobToProto(job))) return grpc::Status::OK;
-    }
-  }
-  while (!context->IsCancelled()) {
-    std::vector<storage::JobRecord> changes;
-    const bool open =
-        coordinator_.events().WaitAfter(&seen, std::chrono::milliseconds(200), &changes);
-    for (const auto& job : changes) {
-      if (wanted != 0 && job.job_id != wanted) continue;
-      if (!writer->Write(JobToProto(job))) return grpc::Status::OK;
-    }
-    if (!open) return grpc::Status(grpc::StatusCode::UNAVAILABLE, "atlasd is shutting down");
-  }
-  return grpc::Status::OK;
+grpc::ServerWriteReactor<v1::Job>* AtlasServiceImpl::WatchJobs(
+    grpc::CallbackServerContext* /*context*/, const v1::WatchJobsRequest* request) {
+  return JobWatch::Start(coordinator_, watchers_, request->job_id());
 }
 
 grpc::Status AtlasServiceImpl::GetStatus(grpc::ServerContext* /*context*/,

@@ -54,6 +54,8 @@ const std::map<std::string, uint64_t ServerConfig::*>& CountKeys() {
       {"cache_bytes", &ServerConfig::cache_bytes},
       {"region_max_voxels", &ServerConfig::region_max_voxels},
       {"region_max_reply_bytes", &ServerConfig::region_max_reply_bytes},
+      {"max_concurrent_uploads", &ServerConfig::max_concurrent_uploads},
+      {"max_watchers", &ServerConfig::max_watchers},
   };
   return keys;
 }
@@ -107,7 +109,7 @@ absl::StatusOr<ServerConfig> ParseConfigYaml(const std::string& yaml_text,
       return BadKey(key,
                     "unknown key (known: listen, db, workers, queue_capacity, "
                     "max_upload_bytes, cache_bytes, region_max_voxels, region_max_reply_bytes, "
-                    "log_level, shutdown_grace_seconds)");
+                    "max_concurrent_uploads, max_watchers, log_level, shutdown_grace_seconds)");
     }
   }
   return config;
@@ -153,6 +155,11 @@ absl::Status ValidateConfig(const ServerConfig& config) {
   if (config.max_upload_bytes < 1) return BadKey("max_upload_bytes", "must be >= 1");
   if (config.region_max_voxels < 1) return BadKey("region_max_voxels", "must be >= 1");
   if (config.region_max_reply_bytes < 1) return BadKey("region_max_reply_bytes", "must be >= 1");
+  for (const auto& [key, value] :
+       {std::pair<const char*, uint64_t>{"max_concurrent_uploads", config.max_concurrent_uploads},
+        {"max_watchers", config.max_watchers}}) {
+    if (value < 1 || value > 100000) return BadKey(key, "must be between 1 and 100000");
+  }
   if (LogLevels().count(config.log_level) == 0) {
     return BadKey("log_level", absl::StrCat("'", config.log_level,
                                             "' is not one of trace, debug, info, warn, error, "

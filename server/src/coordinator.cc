@@ -4,13 +4,13 @@
 
 #include "absl/strings/str_cat.h"
 #include "atlas/alignment/octree_codec.h"
+#include "atlas/common/printable.h"
 #include "atlas/server/conversions.h"
 #include "atlas/server/hint_edges.h"
+#include "atlas/server/id_check.h"
 
 namespace atlas::server {
 namespace {
-
-constexpr size_t kMaxIdLength = 256;
 
 int64_t NowUnixMs() {
   return std::chrono::duration_cast<std::chrono::milliseconds>(
@@ -18,13 +18,16 @@ int64_t NowUnixMs() {
       .count();
 }
 
-absl::Status CheckId(const std::string& id, const char* field) {
-  if (id.empty()) return absl::InvalidArgumentError(absl::StrCat(field, " must not be empty"));
-  if (id.size() > kMaxIdLength) {
-    return absl::InvalidArgumentError(
-        absl::StrCat(field, " is longer than ", kMaxIdLength, " characters"));
+// NOT_FOUND unless the relative hint's reference is stored. Asked with the insert, under the
+// same database lock, so that a delete cannot commit between the check and the insert.
+absl::Status CheckReferenceStored(storage::AtlasDb& db, const storage::SubmapRecord& submap) {
+  if (submap.hint_kind != storage::PoseHintKind::kRelative) return absl::OkStatus();
+  auto reference = db.GetSubmap(submap.hint_reference_id);
+  if (absl::IsNotFound(reference.status())) {
+    return absl::NotFoundError(absl::StrCat(
+        "reference submap '", common::Printable(submap.hint_reference_id), "' not found"));
   }
-  return absl::OkStatus();
+  return reference.status();
 }
 
 }  // namespace
@@ -75,29 +78,27 @@ void Coordinator::Shutdown(std::chrono::milliseconds grace) {
   pool_.Join();
 }
 
+absl::Status Coordinator::CheckUploadSize(uint64_t bytes) const {
+  if (bytes <= params_.max_upload_bytes) return absl::OkStatus();
+  return absl::ResourceExhaustedError(absl::StrCat(
+      "upload of ", bytes, " bytes exceeds max_upload_bytes (", params_.max_upload_bytes, ")"));
+}
+
 absl::StatusOr<storage::AtlasDb::Inserted> Coordinator::Upload(storage::SubmapRecord submap,
-                                                               std::string bytes) {
+                                                               std::string bytes,
+                                                               const alignment::StopCheck& stop) {
   if (stopping_) return absl::UnavailableError("atlasd is shutting down");
   if (auto status = CheckId(submap.robot_id, "robot_id"); !status.ok()) return status;
   if (auto status = CheckId(submap.submap_id, "submap_id"); !status.ok()) return status;
-  if (bytes.size() > params_.max_upload_bytes) {
-    return absl::ResourceExhaustedError(absl::StrCat("upload of ", bytes.size(),
-                                                     " bytes exceeds max_upload_bytes (",
-                                                     params_.max_upload_bytes, ")"));
-  }
+  if (auto size = CheckUploadSize(bytes.size()); !size.ok()) return size;
   if (bytes.empty()) return absl::InvalidArgumentError("upload has no octree bytes");
   if (submap.hint_kind == storage::PoseHintKind::kRelative) {
+    if (auto status = CheckId(submap.hint_reference_id, "pose.relative.reference_submap_id");
+        !status.ok()) {
+      return status;
+    }
     if (submap.hint_reference_id == submap.submap_id) {
       return absl::InvalidArgumentError("a submap cannot be relative to itself");
-    }
-    auto reference =
-        db_.With([&](storage::AtlasDb& db) { return db.GetSubmap(submap.hint_reference_id); });
-    if (!reference.ok()) {
-      if (absl::IsNotFound(reference.status())) {
-        return absl::NotFoundError(
-            absl::StrCat("reference submap '", submap.hint_reference_id, "' not found"));
-      }
-      return reference.status();
     }
   }
 
@@ -121,8 +122,11 @@ absl::StatusOr<storage::AtlasDb::Inserted> Coordinator::Upload(storage::SubmapRe
     return absl::ResourceExhaustedError(absl::StrCat("job queue is full (", params_.queue_capacity,
                                                      " jobs queued or running); retry later"));
   }
-  auto inserted =
-      db_.With([&](storage::AtlasDb& db) { return db.InsertSubmapVersion(submap, bytes, true); });
+  auto inserted = db_.With([&](storage::AtlasDb& db) -> absl::StatusOr<storage::AtlasDb::Inserted> {
+    if (auto stopped = stop ? stop() : absl::OkStatus(); !stopped.ok()) return stopped;
+    if (auto stored = CheckReferenceStored(db, submap); !stored.ok()) return stored;
+    return db.InsertSubmapVersion(submap, bytes, true);
+  });
   if (!inserted.ok()) {
     pool_.CancelReservation();
     return inserted.status();
@@ -207,6 +211,10 @@ absl::StatusOr<GraphModel> Coordinator::Graph() {
 
 absl::StatusOr<RegionResult> Coordinator::QueryRegion(const RegionQuery& query,
                                                       const alignment::StopCheck& stop) {
+  if (auto status = CheckOptionalId(query.reference_submap_id, "reference_submap_id");
+      !status.ok()) {
+    return status;
+  }
   return regions_.Query(query, [this, &stop]() -> absl::Status {
     if (stopping_) return absl::UnavailableError("atlasd is shutting down");
     return stop ? stop() : absl::OkStatus();

@@ -3,10 +3,15 @@
 #include <cstdio>
 #include <sstream>
 
+#include "atlas/common/printable.h"
+
 namespace atlas::server {
 namespace {
 
-// A DOT double-quoted string: quotes and backslashes escaped.
+using common::Printable;
+
+// A DOT double-quoted string: quotes and backslashes escaped, line breaks as DOT's \n. Data
+// (ids, names) goes through Printable first, so only the writer's own line breaks remain.
 std::string Quote(const std::string& text) {
   std::string out = "\"";
   for (char c : text) {
@@ -34,23 +39,26 @@ std::string WriteDot(const GraphModel& graph) {
   int cluster = 0;
   for (const auto& component : graph.components) {
     dot << "  subgraph cluster_" << cluster++ << " {\n";
-    dot << "    label=" << Quote("component " + component.component_id) << ";\n";
+    dot << "    label=" << Quote("component " + Printable(component.component_id)) << ";\n";
     for (const auto& submap_id : component.submap_ids) {
       const GraphModel::Node* node = graph.FindNode(submap_id);
-      std::string label = submap_id;
+      std::string label = Printable(submap_id);
       if (node != nullptr) {
-        label += "\nrobot " + node->submap.robot_id + ", v" + std::to_string(node->submap.version);
+        label += "\nrobot " + Printable(node->submap.robot_id) + ", v" +
+                 std::to_string(node->submap.version);
       }
-      dot << "    " << Quote(submap_id) << " [label=" << Quote(label)
+      dot << "    " << Quote(Printable(submap_id)) << " [label=" << Quote(label)
           << (submap_id == component.anchor_submap_id ? ", penwidth=2" : "") << "];\n";
     }
     dot << "  }\n";
   }
   for (const auto& edge : graph.edges) {
-    std::string label = edge.method;
-    for (const auto& [name, value] : edge.scores) label += "\n" + name + "=" + FormatScore(value);
-    dot << "  " << Quote(edge.from_submap_id) << " -> " << Quote(edge.to_submap_id)
-        << " [label=" << Quote(label);
+    std::string label = Printable(edge.method);
+    for (const auto& [name, value] : edge.scores) {
+      label += "\n" + Printable(name) + "=" + FormatScore(value);
+    }
+    dot << "  " << Quote(Printable(edge.from_submap_id)) << " -> "
+        << Quote(Printable(edge.to_submap_id)) << " [label=" << Quote(label);
     if (edge.status == storage::EdgeStatus::kRejected) dot << ", style=dashed, color=grey";
     dot << "];\n";
   }

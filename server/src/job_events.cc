@@ -3,36 +3,32 @@
 namespace atlas::server {
 
 void JobEvents::Publish(const storage::JobRecord& job) {
-  {
-    std::lock_guard<std::mutex> lock(mutex_);
-    events_.emplace_back(++seq_, job);
-    while (events_.size() > kRetained) events_.pop_front();
-  }
-  changed_.notify_all();
-}
-
-uint64_t JobEvents::LatestSeq() const {
   std::lock_guard<std::mutex> lock(mutex_);
-  return seq_;
+  for (const auto& [subscription, subscriber] : subscribers_) subscriber->OnJobChanged(job);
 }
 
-bool JobEvents::WaitAfter(uint64_t* after_seq, std::chrono::milliseconds timeout,
-                          std::vector<storage::JobRecord>* out) {
-  std::unique_lock<std::mutex> lock(mutex_);
-  changed_.wait_for(lock, timeout, [&] { return closed_ || seq_ > *after_seq; });
-  for (const auto& [seq, job] : events_) {
-    if (seq > *after_seq) out->push_back(job);
+uint64_t JobEvents::Subscribe(Subscriber* subscriber) {
+  std::lock_guard<std::mutex> lock(mutex_);
+  const uint64_t subscription = next_subscription_++;
+  if (closed_) {
+    subscriber->OnEventsClosed();
+  } else {
+    subscribers_.emplace(subscription, subscriber);
   }
-  *after_seq = seq_;
-  return !closed_;
+  return subscription;
+}
+
+void JobEvents::Unsubscribe(uint64_t subscription) {
+  std::lock_guard<std::mutex> lock(mutex_);
+  subscribers_.erase(subscription);
 }
 
 void JobEvents::Close() {
-  {
-    std::lock_guard<std::mutex> lock(mutex_);
-    closed_ = true;
-  }
-  changed_.notify_all();
+  std::lock_guard<std::mutex> lock(mutex_);
+  if (closed_) return;
+  closed_ = true;
+  for (const auto& [subscription, subscriber] : subscribers_) subscriber->OnEventsClosed();
+  subscribers_.clear();
 }
 
 }  // namespace atlas::server

@@ -14,11 +14,12 @@ atlas_add_test(test_server_units
     octree_cache_test.cc
     region_budget_test.cc
     worker_pool_test.cc
-  LIBS atlas_server)
+  LIBS atlas_server atlas_client atlas_common)
 
 atlas_add_test(test_server_grpc
   SOURCES
     server_bad_input_test.cc
     server_flow_test.cc
     server_region_limits_test.cc
+    server_limits_test.cc
   LIBS atlas_server)

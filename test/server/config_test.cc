@@ -18,6 +18,8 @@ TEST(ConfigTest, ValidYamlOverridesDefaults) {
       "cache_bytes: 0\n"
       "region_max_voxels: 1234\n"
       "region_max_reply_bytes: 5678\n"
+      "max_concurrent_uploads: 3\n"
+      "max_watchers: 9\n"
       "log_level: debug\n"
       "shutdown_grace_seconds: 2.5\n",
       ServerConfig{});
@@ -30,6 +32,8 @@ TEST(ConfigTest, ValidYamlOverridesDefaults) {
   EXPECT_EQ(config->cache_bytes, 0u);
   EXPECT_EQ(config->region_max_voxels, 1234u);
   EXPECT_EQ(config->region_max_reply_bytes, 5678u);
+  EXPECT_EQ(config->max_concurrent_uploads, 3u);
+  EXPECT_EQ(config->max_watchers, 9u);
   EXPECT_EQ(config->log_level, "debug");
   EXPECT_DOUBLE_EQ(config->shutdown_grace_seconds, 2.5);
   EXPECT_TRUE(ValidateConfig(*config).ok());
@@ -105,6 +109,12 @@ TEST(ConfigTest, BadValuesFailValidationNamingTheKey) {
   c = {};
   c.max_upload_bytes = 0;
   cases.push_back({"max_upload_bytes", c});
+  c = {};
+  c.max_watchers = 0;
+  cases.push_back({"max_watchers", c});
+  c = {};
+  c.max_concurrent_uploads = 0;
+  cases.push_back({"max_concurrent_uploads", c});
   c = {};
   c.region_max_voxels = 0;
   cases.push_back({"region_max_voxels", c});

@@ -4,6 +4,8 @@
 
 #include <Eigen/Geometry>
 
+#include "atlas/client/graph_render.h"
+#include "atlas/common/printable.h"
 #include "atlas/server/dot_writer.h"
 
 namespace atlas::server {
@@ -104,6 +106,23 @@ TEST(DotWriterTest, ClustersNodesAndEdges) {
   EXPECT_NE(dot.find("fitness=0.25"), std::string::npos);
   EXPECT_NE(dot.find("robot r2, v1"), std::string::npos);
   EXPECT_EQ(dot.back(), '\n');
+}
+
+TEST(DotWriterTest, IdsWithControlCharactersAreEscapedAndTheGraphStillRenders) {
+  // Stored before such ids were refused: a NUL, an ESC, a CR and a backslash.
+  const std::string nul("a\0b", 3);
+  const GraphModel graph =
+      BuildGraphModel({Submap(nul), Submap("\x1b[31mred", "robot\r"), Submap("back\\slash")},
+                      {Edge(nul, "\x1b[31mred", Eigen::Isometry3d::Identity())});
+  const std::string dot = WriteDot(graph);
+  for (const char c : dot) {
+    EXPECT_TRUE(c == '\n' || !common::IsControlChar(c)) << static_cast<int>(c);
+  }
+  EXPECT_NE(dot.find("a\\\\x00b"), std::string::npos) << dot;  // DOT source: a\\x00b
+  auto svg = client::RenderDot(dot, client::GraphImageFormat::kSvg);
+  ASSERT_TRUE(svg.ok()) << svg.status();
+  EXPECT_NE(svg->find("a\\x00b"), std::string::npos);  // shown as a\x00b
+  EXPECT_NE(svg->find("back\\\\slash"), std::string::npos);
 }
 
 }  // namespace

@@ -1,6 +1,7 @@
-// The atlas.v1.AtlasService gRPC service (sync API): converts messages (conversions.h), calls
-// the coordinator, maps errors with ToGrpcStatus, and streams octrees in 1 MiB chunks. Handlers
-// never block on the worker pool; nothing throws out of a handler.
+// The atlas.v1.AtlasService gRPC service: converts messages (conversions.h), calls the
+// coordinator, maps errors with ToGrpcStatus, and streams octrees in 1 MiB chunks. Handlers
+// never block on the worker pool; nothing throws out of a handler. WatchJobs runs on gRPC's
+// callback API (job_watch.h), so a watcher holds no server thread; the others are synchronous.
 //
 // Thread safety: thread-safe (gRPC calls the handlers from many threads).
 #pragma once
@@ -10,6 +11,7 @@
 #include <string>
 
 #include "atlas/server/coordinator.h"
+#include "atlas/server/job_watch.h"
 #include "atlas/v1/atlas.grpc.pb.h"
 
 namespace spdlog {
@@ -20,10 +22,15 @@ namespace atlas::server {
 
 inline constexpr size_t kChunkBytes = 1u << 20;
 
-class AtlasServiceImpl final : public v1::AtlasService::Service {
+class AtlasServiceImpl final
+    : public v1::AtlasService::WithCallbackMethod_WatchJobs<v1::AtlasService::Service> {
  public:
+  struct Params {
+    int max_concurrent_uploads = 64;  // upload streams open at once; more: RESOURCE_EXHAUSTED
+    int max_watchers = 256;           // WatchJobs streams open at once; more: RESOURCE_EXHAUSTED
+  };
   AtlasServiceImpl(Coordinator& coordinator, std::shared_ptr<spdlog::logger> logger,
-                   int64_t started_unix_ms);
+                   int64_t started_unix_ms, const Params& params);
 
   grpc::Status UploadSubmap(grpc::ServerContext* context,
                             grpc::ServerReader<v1::UploadSubmapRequest>* reader,
@@ -42,8 +49,8 @@ class AtlasServiceImpl final : public v1::AtlasService::Service {
                       v1::Job* response) override;
   grpc::Status ListJobs(grpc::ServerContext* context, const v1::ListJobsRequest* request,
                         v1::ListJobsResponse* response) override;
-  grpc::Status WatchJobs(grpc::ServerContext* context, const v1::WatchJobsRequest* request,
-                         grpc::ServerWriter<v1::Job>* writer) override;
+  grpc::ServerWriteReactor<v1::Job>* WatchJobs(grpc::CallbackServerContext* context,
+                                               const v1::WatchJobsRequest* request) override;
   grpc::Status GetStatus(grpc::ServerContext* context, const v1::GetStatusRequest* request,
                          v1::GetStatusResponse* response) override;
 
@@ -51,6 +58,8 @@ class AtlasServiceImpl final : public v1::AtlasService::Service {
   Coordinator& coordinator_;
   std::shared_ptr<spdlog::logger> logger_;
   const int64_t started_unix_ms_;
+  StreamSlots uploads_;
+  StreamSlots watchers_;
 };
 
 }  // namespace atlas::server

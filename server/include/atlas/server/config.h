@@ -24,7 +24,9 @@ struct ServerConfig {
   // reply than these is refused with RESOURCE_EXHAUSTED before any work.
   uint64_t region_max_voxels = 40'000'000;         // voxels at the region resolution
   uint64_t region_max_reply_bytes = 256ull << 20;  // encoded region octree, bytes
-  std::string log_level = "info";                  // trace, debug, info, warn, error, critical, off
+  uint64_t max_concurrent_uploads = 64;  // upload streams open at once (beyond: RESOURCE_EXHAUSTED)
+  uint64_t max_watchers = 256;     // WatchJobs streams open at once (beyond: RESOURCE_EXHAUSTED)
+  std::string log_level = "info";  // trace, debug, info, warn, error, critical, off
   double shutdown_grace_seconds = 10.0;  // SIGINT/SIGTERM: time for running jobs to finish, s
 };
 

@@ -51,10 +51,14 @@ class Coordinator {
   void Shutdown(std::chrono::milliseconds grace);
 
   // `submap`: ids, format and hint filled; the rest is computed here. Errors: INVALID_ARGUMENT
-  // (empty ids, not an octree, truncated, no known voxels, self reference), NOT_FOUND (relative
-  // reference unknown), RESOURCE_EXHAUSTED (too large, job queue full), UNAVAILABLE (stopping).
-  absl::StatusOr<storage::AtlasDb::Inserted> Upload(storage::SubmapRecord submap,
-                                                    std::string bytes);
+  // (empty ids or ids with control characters, not an octree, truncated, no known voxels, self
+  // reference), NOT_FOUND (relative reference not stored when the upload is inserted),
+  // RESOURCE_EXHAUSTED (too large, job queue full), UNAVAILABLE (stopping), or the status of
+  // `stop` (asked just before the insert: a caller that went away stores nothing).
+  absl::StatusOr<storage::AtlasDb::Inserted> Upload(storage::SubmapRecord submap, std::string bytes,
+                                                    const alignment::StopCheck& stop = {});
+  // RESOURCE_EXHAUSTED when an upload of `bytes` is above max_upload_bytes.
+  absl::Status CheckUploadSize(uint64_t bytes) const;
   absl::StatusOr<storage::AtlasDb::Deleted> Delete(const std::string& submap_id);
   absl::StatusOr<std::pair<storage::SubmapRecord, std::string>> GetSubmap(
       const std::string& submap_id, uint32_t version);

@@ -1,15 +1,14 @@
-// Fan-out of job changes to WatchJobs streams: every change gets a sequence number; a watcher
-// waits for changes after the last number it saw. The last kRetained changes are kept.
+// Fan-out of job changes to WatchJobs streams: a subscriber is told of every change published
+// after it subscribed, in order, and once when the events close (server shutdown).
 //
-// Thread safety: thread-safe.
+// Thread safety: thread-safe. Subscribers are called on the publishing thread with the events'
+// lock held, so they must be quick and must not call back into JobEvents; once Unsubscribe()
+// returns, the subscriber is not called again.
 #pragma once
 
-#include <chrono>
-#include <condition_variable>
 #include <cstdint>
-#include <deque>
+#include <map>
 #include <mutex>
-#include <vector>
 
 #include "atlas/storage/records.h"
 
@@ -17,22 +16,25 @@ namespace atlas::server {
 
 class JobEvents {
  public:
-  static constexpr size_t kRetained = 4096;
+  class Subscriber {
+   public:
+    virtual ~Subscriber() = default;
+    virtual void OnJobChanged(const storage::JobRecord& job) = 0;
+    virtual void OnEventsClosed() = 0;  // nothing more will come
+  };
 
   void Publish(const storage::JobRecord& job);
-  uint64_t LatestSeq() const;
-  // Waits up to `timeout` for changes after *after_seq and appends them to *out, advancing
-  // *after_seq. Returns false once Close() was called (nothing more will come).
-  bool WaitAfter(uint64_t* after_seq, std::chrono::milliseconds timeout,
-                 std::vector<storage::JobRecord>* out);
-  // Wakes every watcher for good (server shutdown).
+  // Returns the id to unsubscribe with. When the events are closed already, the subscriber is
+  // told so at once (before this returns) and not kept.
+  uint64_t Subscribe(Subscriber* subscriber);
+  void Unsubscribe(uint64_t subscription);
+  // Tells every subscriber that nothing more will come (server shutdown).
   void Close();
 
  private:
-  mutable std::mutex mutex_;
-  std::condition_variable changed_;
-  std::deque<std::pair<uint64_t, storage::JobRecord>> events_;
-  uint64_t seq_ = 0;
+  std::mutex mutex_;
+  std::map<uint64_t, Subscriber*> subscribers_;
+  uint64_t next_subscription_ = 1;
   bool closed_ = false;
 };
 
