@@ -5,6 +5,15 @@
 #include "pcl_bridge.h"
 
 namespace atlas::alignment {
+namespace {
+
+// PCL keeps the number of iterations it ran in a protected member only.
+class CountingIcp : public pcl::IterativeClosestPoint<pcl::PointXYZ, pcl::PointXYZ> {
+ public:
+  int iterations() const { return nr_iterations_; }
+};
+
+}  // namespace
 
 RegistrationResult RefineIcp(const StageCloud& model, const StageCloud& scene,
                              const Eigen::Matrix4f& T_scene_model_initial,
@@ -17,7 +26,7 @@ RegistrationResult RefineIcp(const StageCloud& model, const StageCloud& scene,
     result.reason = "too few points for ICP";
     return result;
   }
-  pcl::IterativeClosestPoint<pcl::PointXYZ, pcl::PointXYZ> icp;
+  CountingIcp icp;
   icp.setInputSource(ToPclXyz(model));
   icp.setInputTarget(ToPclXyz(target));
   icp.setMaximumIterations(params.max_iterations);
@@ -29,7 +38,7 @@ RegistrationResult RefineIcp(const StageCloud& model, const StageCloud& scene,
   result.converged = icp.hasConverged();
   result.T_target_source = icp.getFinalTransformation();
   result.fitness = icp.getFitnessScore(params.max_correspondence_distance);
-  result.iterations = params.max_iterations;
+  result.iterations = icp.iterations();
   if (!result.converged) result.reason = "ICP did not converge";
   if (!result.T_target_source.allFinite()) {
     result.converged = false;

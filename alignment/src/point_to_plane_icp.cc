@@ -118,7 +118,8 @@ PointToPlaneIcp::PointToPlaneIcp(IcpParams params,
 }
 
 IcpResult PointToPlaneIcp::RunLevel(const std::vector<Eigen::Vector3f>& source, const Level& level,
-                                    const Eigen::Isometry3d& initial) const {
+                                    const Eigen::Isometry3d& initial,
+                                    const StopPredicate& should_stop) const {
   const PointHash& hash = *level.hash;
   const auto& normals = level.normals;
   const auto& points = level.points;
@@ -127,6 +128,10 @@ IcpResult PointToPlaneIcp::RunLevel(const std::vector<Eigen::Vector3f>& source, 
   const double radius = hash.radius();
   const double conv_rot = params_.convergence_rotation_deg * M_PI / 180.0;
   for (int iteration = 0; iteration < params_.max_iterations; ++iteration) {
+    if (should_stop && should_stop()) {
+      result.stopped = true;
+      return result;  // ok stays false
+    }
     Eigen::Matrix<double, 6, 6> H = Eigen::Matrix<double, 6, 6>::Zero();
     Eigen::Matrix<double, 6, 1> g = Eigen::Matrix<double, 6, 1>::Zero();
     const Eigen::Matrix3f R = result.T_target_source.rotation().cast<float>();
@@ -185,7 +190,8 @@ IcpResult PointToPlaneIcp::RunLevel(const std::vector<Eigen::Vector3f>& source, 
 }
 
 IcpResult PointToPlaneIcp::Align(const std::vector<Eigen::Vector3f>& source,
-                                 const Eigen::Isometry3d& T_target_source_initial) const {
+                                 const Eigen::Isometry3d& T_target_source_initial,
+                                 const StopPredicate& should_stop) const {
   const std::vector<Eigen::Vector3f> sub =
       Subsample(source, static_cast<size_t>(params_.max_points));
   IcpResult result;
@@ -196,7 +202,7 @@ IcpResult PointToPlaneIcp::Align(const std::vector<Eigen::Vector3f>& source,
     const size_t keep = std::max<size_t>(static_cast<size_t>(params_.min_correspondences) * 4,
                                          sub.size() >> std::min<size_t>(levels_.size() - 1 - l, 8));
     const std::vector<Eigen::Vector3f> part(sub.begin(), sub.begin() + std::min(keep, sub.size()));
-    result = RunLevel(part, *levels_[l], result.T_target_source);
+    result = RunLevel(part, *levels_[l], result.T_target_source, should_stop);
     iterations += result.iterations;
     if (!result.ok) break;
   }
@@ -205,10 +211,45 @@ IcpResult PointToPlaneIcp::Align(const std::vector<Eigen::Vector3f>& source,
 }
 
 IcpResult PointToPlaneIcp::RefineFine(const std::vector<Eigen::Vector3f>& source,
-                                      const Eigen::Isometry3d& T_target_source_initial) const {
+                                      const Eigen::Isometry3d& T_target_source_initial,
+                                      const StopPredicate& should_stop) const {
   const std::vector<Eigen::Vector3f> sub =
       Subsample(source, 4 * static_cast<size_t>(params_.max_points));
-  return RunLevel(sub, *levels_.back(), T_target_source_initial);
+  return RunLevel(sub, *levels_.back(), T_target_source_initial, should_stop);
+}
+
+Eigen::Matrix<double, 6, 6> PointToPlaneIcp::Information(const std::vector<Eigen::Vector3f>& source,
+                                                         const Eigen::Isometry3d& T_target_source,
+                                                         const Eigen::Vector3d& pivot_target,
+                                                         double min_sigma) const {
+  const std::vector<Eigen::Vector3f> sub =
+      Subsample(source, 4 * static_cast<size_t>(params_.max_points));
+  const Level& level = *levels_.back();
+  const double radius = level.hash->radius();
+  const Eigen::Matrix3f R = T_target_source.rotation().cast<float>();
+  const Eigen::Vector3f t = T_target_source.translation().cast<float>();
+  Eigen::Matrix<double, 6, 6> H = Eigen::Matrix<double, 6, 6>::Zero();
+  double sum_w = 0.0, sum_wr2 = 0.0;
+  for (const auto& ps : sub) {
+    const Eigen::Vector3f p = R * ps + t;
+    float d2 = 0;
+    const int k = level.hash->Nearest(p, &d2);
+    if (k < 0) continue;
+    const Eigen::Vector3d n = level.normals[k].cast<double>();
+    const Eigen::Vector3d pd = p.cast<double>();
+    const double r = n.dot(pd - level.points[k].cast<double>());
+    const double u = d2 / (radius * radius);
+    const double w = (1.0 - u) * (1.0 - u);  // the same Tukey weight as the iterations
+    Eigen::Matrix<double, 6, 1> J;
+    J.head<3>() = (pd - pivot_target).cross(n);
+    J.tail<3>() = n;
+    H.noalias() += w * J * J.transpose();
+    sum_w += w;
+    sum_wr2 += w * r * r;
+  }
+  if (sum_w <= 0) return Eigen::Matrix<double, 6, 6>::Zero();
+  const double variance = std::max(sum_wr2 / sum_w, min_sigma * min_sigma);
+  return H / variance;
 }
 
 }  // namespace atlas::alignment

@@ -11,6 +11,7 @@
 #include <Eigen/Core>
 #include <Eigen/Geometry>
 #include <cstdint>
+#include <functional>
 #include <memory>
 #include <unordered_map>
 #include <vector>
@@ -39,13 +40,17 @@ struct IcpResult {
   int correspondences = 0;  // at the last iteration
   double rms = 0.0;         // point-to-plane residual at the last iteration, metres
   int iterations = 0;       // over all levels
-  bool ok = false;          // false: too few correspondences at some level
+  bool ok = false;          // false: too few correspondences at some level, or stopped
+  bool stopped = false;     // `should_stop` returned true between iterations
   // Translational block of the (undamped) Gauss-Newton normal matrix at the last iteration,
   // sum w n n^T / sum w over the correspondences (unitless, trace 1). Its eigenvalues say how
   // well the target's surfaces pin the translation: a direction with a near-zero eigenvalue
   // (along a single wall, along a corridor) can slide without changing the residual.
   Eigen::Matrix3d translation_information = Eigen::Matrix3d::Zero();
 };
+
+// Polled between iterations; true stops the ICP (the result is then not ok). May be empty.
+using StopPredicate = std::function<bool()>;
 
 class PointToPlaneIcp {
  public:
@@ -57,10 +62,22 @@ class PointToPlaneIcp {
 
   // All levels, `source` subsampled to max_points.
   IcpResult Align(const std::vector<Eigen::Vector3f>& source,
-                  const Eigen::Isometry3d& T_target_source_initial) const;
+                  const Eigen::Isometry3d& T_target_source_initial,
+                  const StopPredicate& should_stop = {}) const;
   // The finest level only, with every point of `source` (up to 4 x max_points).
   IcpResult RefineFine(const std::vector<Eigen::Vector3f>& source,
-                       const Eigen::Isometry3d& T_target_source_initial) const;
+                       const Eigen::Isometry3d& T_target_source_initial,
+                       const StopPredicate& should_stop = {}) const;
+
+  // Information of the pose T_target_source (inverse covariance of a small perturbation
+  // (rx, ry, rz, tx, ty, tz) applied in the target frame, rotation about `pivot_target`):
+  // sum w J J^T over the finest level's correspondences of `source` (up to 4 x max_points),
+  // divided by the weighted residual variance, which is floored at min_sigma^2 (metres) so that
+  // an exact synthetic fit does not claim infinite certainty. Zero without correspondences.
+  Eigen::Matrix<double, 6, 6> Information(const std::vector<Eigen::Vector3f>& source,
+                                          const Eigen::Isometry3d& T_target_source,
+                                          const Eigen::Vector3d& pivot_target,
+                                          double min_sigma) const;
 
  private:
   // The target of one level, thinned to a third of its radius so that a radius query meets
@@ -70,7 +87,7 @@ class PointToPlaneIcp {
     std::unique_ptr<PointHash> hash;  // radius = the level's; points into `points`
   };
   IcpResult RunLevel(const std::vector<Eigen::Vector3f>& source, const Level& level,
-                     const Eigen::Isometry3d& initial) const;
+                     const Eigen::Isometry3d& initial, const StopPredicate& should_stop) const;
 
   IcpParams params_;
   std::vector<std::unique_ptr<Level>> levels_;  // coarse to fine

@@ -5,6 +5,7 @@
 #include <atomic>
 #include <cmath>
 #include <complex>
+#include <optional>
 #include <unordered_map>
 #include <unsupported/Eigen/FFT>
 
@@ -189,176 +190,242 @@ struct Peak {
   double score;
 };
 
-}  // namespace
+// Where the images of one search live: the cell, the FFT size, the image origins.
+struct SearchFrame {
+  double cell = 0.0;
+  Eigen::Vector2f m_centre = Eigen::Vector2f::Zero();  // the model's xy centre
+  int ws_x = 0, ws_y = 0;                              // scene image size, cells
+  int wm = 0;                                          // model image side, cells
+  int nx = 0, ny = 0;                                  // FFT size
+  Eigen::Vector2f s_origin, m_origin;                  // lower corners of cell (0, 0)
+  size_t size() const { return static_cast<size_t>(nx) * ny; }
+  // Where the model's centre lands for a correlation peak at (sx, sy) cells, for every yaw.
+  Eigen::Vector2d Landing(double sx, double sy) const {
+    return (s_origin - m_origin).cast<double>() + cell * Eigen::Vector2d(sx, sy);
+  }
+};
 
-std::vector<YawHypothesis> YawSearcher::Search(const LeveledMap& scene, const LeveledMap& model,
-                                               int threads, const std::function<bool()>& keep_going,
-                                               YawSearchStats* stats,
-                                               const std::vector<YawHypothesis>* probes) const {
-  YawSearchStats local_stats;
-  if (stats == nullptr) stats = &local_stats;
-  const CorrelationParams& p = params_;
-  // Extents decide the cell: the FFT side must hold the scene plus the rotated model.
+// Extents decide the cell: the FFT side must hold the scene plus the rotated model.
+std::optional<SearchFrame> MakeFrame(const LeveledMap& scene, const LeveledMap& model,
+                                     const CorrelationParams& p) {
+  if (scene.points->empty() || model.points->empty()) return std::nullopt;
+  SearchFrame f;
   Eigen::Vector2f s_min = Eigen::Vector2f::Constant(1e30f), s_max = -s_min;
   for (const auto& q : *scene.points) {
     s_min = s_min.cwiseMin(q.head<2>());
     s_max = s_max.cwiseMax(q.head<2>());
   }
-  Eigen::Vector2f m_centre = Eigen::Vector2f::Zero();
-  for (const auto& q : *model.points) m_centre += q.head<2>();
-  if (scene.points->empty() || model.points->empty()) return {};
-  m_centre /= static_cast<float>(model.points->size());
+  for (const auto& q : *model.points) f.m_centre += q.head<2>();
+  f.m_centre /= static_cast<float>(model.points->size());
   float m_radius = 0;
   for (const auto& q : *model.points)
-    m_radius = std::max(m_radius, (q.head<2>() - m_centre).norm());
+    m_radius = std::max(m_radius, (q.head<2>() - f.m_centre).norm());
   const Eigen::Vector2f s_extent = s_max - s_min;
-  double cell = p.cell;
+  f.cell = p.cell;
   const double needed = std::max(s_extent.x(), s_extent.y()) + 2.0 * m_radius;
-  if (needed / cell + 4 > p.max_grid_side) cell = needed / (p.max_grid_side - 4);
-  stats->cell = cell;
+  if (needed / f.cell + 4 > p.max_grid_side) f.cell = needed / (p.max_grid_side - 4);
+  f.ws_x = static_cast<int>(std::ceil(s_extent.x() / f.cell)) + 2;
+  f.ws_y = static_cast<int>(std::ceil(s_extent.y() / f.cell)) + 2;
+  f.wm = static_cast<int>(std::ceil(2.0 * m_radius / f.cell)) + 2;
+  f.nx = NiceSize(f.ws_x + f.wm);
+  f.ny = NiceSize(f.ws_y + f.wm);
+  const float fcell = static_cast<float>(f.cell);
+  f.s_origin = s_min - Eigen::Vector2f::Constant(fcell);
+  f.m_origin = -Eigen::Vector2f::Constant(0.5f * f.wm * fcell);
+  return f;
+}
 
-  std::vector<Column> s_walls, s_frees, m_walls, m_frees;
-  WallAndFreeColumns(scene, p, cell, &s_walls, &s_frees);
-  WallAndFreeColumns(model, p, cell, &m_walls, &m_frees);
-  if (s_walls.empty() || m_walls.empty()) return {};
-  // Model free columns beyond its occupied radius fall off the model image: no model wall
-  // is near them to be told apart anyway.
-
-  const float fcell = static_cast<float>(cell);
-  const int ws_x = static_cast<int>(std::ceil(s_extent.x() / cell)) + 2;
-  const int ws_y = static_cast<int>(std::ceil(s_extent.y() / cell)) + 2;
-  const int wm = static_cast<int>(std::ceil(2.0 * m_radius / cell)) + 2;
-  const int nx = NiceSize(ws_x + wm), ny = NiceSize(ws_y + wm);
-  stats->grid_x = nx;
-  stats->grid_y = ny;
-  const Eigen::Vector2f s_origin = s_min - Eigen::Vector2f::Constant(fcell);
-  const Eigen::Vector2f m_origin = -Eigen::Vector2f::Constant(0.5f * wm * fcell);
-
-  // Scene spectra: P = F(S_wall - a S_free), Q = F(-b S_wall).
-  Raster s_wall{nx, ny, std::vector<float>(static_cast<size_t>(nx) * ny, 0.0f)};
+// The scene's two spectra: P = F(S_wall - a S_free), Q = F(-b S_wall). With `probes`, the
+// given poses are scored directly on the same images first.
+void SceneSpectra(const SearchFrame& f, const std::vector<Column>& walls,
+                  const std::vector<Column>& frees, const std::vector<Column>& m_walls,
+                  const std::vector<Column>& m_frees, const CorrelationParams& p,
+                  const std::vector<YawHypothesis>* probes, YawSearchStats* stats,
+                  std::vector<Complex>* spec_p, std::vector<Complex>* spec_q) {
+  const size_t n = f.size();
+  const float fcell = static_cast<float>(f.cell);
+  Raster s_wall{f.nx, f.ny, std::vector<float>(n, 0.0f)};
   Raster s_free = s_wall;
-  Splat(s_walls, Eigen::Matrix2f::Identity(), Eigen::Vector2f::Zero(), s_origin, fcell, &s_wall);
-  Splat(s_frees, Eigen::Matrix2f::Identity(), Eigen::Vector2f::Zero(), s_origin, fcell, &s_free);
+  Splat(walls, Eigen::Matrix2f::Identity(), Eigen::Vector2f::Zero(), f.s_origin, fcell, &s_wall);
+  Splat(frees, Eigen::Matrix2f::Identity(), Eigen::Vector2f::Zero(), f.s_origin, fcell, &s_free);
   Finish(p, &s_wall, &s_free);
   Blur(&s_wall);
-  const size_t n = static_cast<size_t>(nx) * ny;
-  std::vector<Complex> spec_p(n), spec_q(n);
+  spec_p->resize(n);
+  spec_q->resize(n);
   for (size_t i = 0; i < n; ++i) {
-    spec_p[i] = Complex(s_wall.v[i] - static_cast<float>(p.free_penalty) * s_free.v[i], 0.0f);
-    spec_q[i] = Complex(-static_cast<float>(p.reverse_free_penalty) * s_wall.v[i], 0.0f);
+    (*spec_p)[i] = Complex(s_wall.v[i] - static_cast<float>(p.free_penalty) * s_free.v[i], 0.0f);
+    (*spec_q)[i] = Complex(-static_cast<float>(p.reverse_free_penalty) * s_wall.v[i], 0.0f);
   }
-  if (probes != nullptr) {
-    // Direct evaluation of given poses on the same images (diagnostics and tests).
-    for (const auto& h : *probes) {
-      const Eigen::Matrix2f R =
-          Eigen::Rotation2D<float>(static_cast<float>(h.yaw)).toRotationMatrix();
-      Raster m_wall{nx, ny, std::vector<float>(n, 0.0f)}, m_free = m_wall;
-      Splat(m_walls, R, h.translation.cast<float>(), s_origin, fcell, &m_wall);
-      Splat(m_frees, R, h.translation.cast<float>(), s_origin, fcell, &m_free);
-      Finish(p, &m_wall, &m_free);
-      double score = 0;
-      for (size_t i = 0; i < n; ++i) {
-        score += spec_p[i].real() * m_wall.v[i] + spec_q[i].real() * m_free.v[i];
-      }
-      stats->probe_scores.push_back(score);
+  for (size_t k = 0; probes != nullptr && k < probes->size(); ++k) {
+    const YawHypothesis& h = (*probes)[k];
+    const Eigen::Matrix2f R =
+        Eigen::Rotation2D<float>(static_cast<float>(h.yaw)).toRotationMatrix();
+    Raster m_wall{f.nx, f.ny, std::vector<float>(n, 0.0f)}, m_free = m_wall;
+    Splat(m_walls, R, h.translation.cast<float>(), f.s_origin, fcell, &m_wall);
+    Splat(m_frees, R, h.translation.cast<float>(), f.s_origin, fcell, &m_free);
+    Finish(p, &m_wall, &m_free);
+    double score = 0;
+    for (size_t i = 0; i < n; ++i) {
+      score += (*spec_p)[i].real() * m_wall.v[i] + (*spec_q)[i].real() * m_free.v[i];
+    }
+    stats->probe_scores.push_back(score);
+  }
+  Fft2d fft(f.nx, f.ny);
+  fft.Forward(*spec_p);
+  fft.Forward(*spec_q);
+}
+
+// The yaw steps to search: the full circle, or those within the window (plus half a step).
+std::vector<int> YawIndices(int yaw_steps, const SearchWindow* window) {
+  std::vector<int> out;
+  for (int k = 0; k < yaw_steps; ++k) {
+    const double yaw = 2.0 * M_PI * k / yaw_steps;
+    if (window != nullptr && std::abs(std::remainder(yaw - window->yaw, 2.0 * M_PI)) >
+                                 window->max_yaw + M_PI / yaw_steps) {
+      continue;
+    }
+    out.push_back(k);
+  }
+  return out;
+}
+
+// Cells whose peak would put the model's centre outside the window (all allowed without one).
+std::vector<char> ShiftMask(const SearchFrame& f, const SearchWindow* window) {
+  std::vector<char> allowed(f.size(), 1);
+  if (window == nullptr) return allowed;
+  const double reach = window->max_distance + f.cell;
+  for (int y = 0; y < f.ny; ++y) {
+    for (int x = 0; x < f.nx; ++x) {
+      const int sx = x >= f.ws_x ? x - f.nx : x, sy = y >= f.ws_y ? y - f.ny : y;
+      const bool inside = (f.Landing(sx, sy) - window->centre_xy).norm() <= reach;
+      allowed[static_cast<size_t>(y) * f.nx + x] = inside ? 1 : 0;
     }
   }
-  {
-    Fft2d fft(nx, ny);
-    fft.Forward(spec_p);
-    fft.Forward(spec_q);
-  }
+  return allowed;
+}
 
-  const int yaw_steps = std::max(1, static_cast<int>(std::lround(360.0 / p.yaw_step_deg)));
-  stats->yaw_steps = yaw_steps;
-  const int pairs = (yaw_steps + 1) / 2;
-  const int nms_cells = std::max(1, static_cast<int>(std::ceil(p.nms_radius / cell)));
-  std::vector<std::vector<Peak>> peaks_of_pair(pairs);
-  std::atomic<bool> stopped{false};
-  // Negative index k -> (-k) mod n, per axis.
-  auto mirror = [nx, ny](size_t i) {
-    const int x = static_cast<int>(i % nx), y = static_cast<int>(i / nx);
-    return static_cast<size_t>((ny - y) % ny) * nx + static_cast<size_t>((nx - x) % nx);
+// The best peaks_per_yaw local maxima of one yaw's correlation, with sub-cell refinement.
+void PickPeaks(const SearchFrame& f, const CorrelationParams& p, const std::vector<float>& corr,
+               const std::vector<char>& allowed, int yaw_index, std::vector<Peak>* out) {
+  const int nx = f.nx, ny = f.ny;
+  const int nms_cells = std::max(1, static_cast<int>(std::ceil(p.nms_radius / f.cell)));
+  std::vector<float> work = corr;
+  for (size_t i = 0; i < work.size(); ++i) {
+    if (!allowed[i]) work[i] = -1e30f;
+  }
+  auto value = [&](int x, int y) {
+    return corr[static_cast<size_t>((y + ny) % ny) * nx + static_cast<size_t>((x + nx) % nx)];
   };
-
-#pragma omp parallel num_threads(std::max(1, threads))
-  {
-    Fft2d fft(nx, ny);
-    std::vector<Complex> z[2], out(n);
-    Raster m_wall{nx, ny, {}}, m_free{nx, ny, {}};
-    std::vector<float> corr(n);
-#pragma omp for schedule(dynamic, 1)
-    for (int pair = 0; pair < pairs; ++pair) {
-      if (stopped.load() || !keep_going()) {
-        stopped = true;
-        continue;
-      }
-      const int count = std::min(2, yaw_steps - 2 * pair);
-      // Forward: one complex FFT carries the wall (real) and free (imaginary) model images.
-      for (int j = 0; j < count; ++j) {
-        const double yaw = 2.0 * M_PI * (2 * pair + j) / yaw_steps;
-        const Eigen::Matrix2f R =
-            Eigen::Rotation2D<float>(static_cast<float>(yaw)).toRotationMatrix();
-        const Eigen::Vector2f shift = -(R * m_centre);
-        m_wall.v.assign(n, 0.0f);
-        m_free.v.assign(n, 0.0f);
-        Splat(m_walls, R, shift, m_origin, fcell, &m_wall);
-        Splat(m_frees, R, shift, m_origin, fcell, &m_free);
-        Finish(p, &m_wall, &m_free);
-        z[j].resize(n);
-        for (size_t i = 0; i < n; ++i) z[j][i] = Complex(m_wall.v[i], m_free.v[i]);
-        fft.Forward(z[j]);
-      }
-      // C = P conj(A) + Q conj(B), A = F(M_wall), B = F(M_free) unpacked from Z; two yaws share
-      // one inverse FFT (their correlations are real: one goes to the imaginary part).
-      for (size_t i = 0; i < n; ++i) {
-        const size_t mi = mirror(i);
-        Complex c[2] = {Complex(0, 0), Complex(0, 0)};
-        for (int j = 0; j < count; ++j) {
-          const Complex zk = z[j][i], zm = std::conj(z[j][mi]);
-          const Complex a = 0.5f * (zk + zm);
-          const Complex b = Complex(0.0f, -0.5f) * (zk - zm);
-          c[j] = spec_p[i] * std::conj(a) + spec_q[i] * std::conj(b);
-        }
-        out[i] = c[0] + Complex(0.0f, 1.0f) * c[1];
-      }
-      fft.Inverse(out);
-      for (int j = 0; j < count; ++j) {
-        for (size_t i = 0; i < n; ++i) corr[i] = j == 0 ? out[i].real() : out[i].imag();
-        std::vector<float> work = corr;
-        for (int k = 0; k < p.peaks_per_yaw; ++k) {
-          const auto best = std::max_element(work.begin(), work.end());
-          if (*best <= 0.0f) break;
-          const size_t bi = static_cast<size_t>(best - work.begin());
-          const int bx = static_cast<int>(bi % nx), by = static_cast<int>(bi / nx);
-          // Parabolic sub-cell refinement on the unsuppressed correlation.
-          auto value = [&](int x, int y) {
-            return corr[static_cast<size_t>((y + ny) % ny) * nx +
-                        static_cast<size_t>((x + nx) % nx)];
-          };
-          auto vertex = [](float l, float c0, float r) {
-            const float d = l - 2 * c0 + r;
-            return d < 0 ? std::clamp(0.5f * (l - r) / d, -0.5f, 0.5f) : 0.0f;
-          };
-          double sx = bx + vertex(value(bx - 1, by), *best, value(bx + 1, by));
-          double sy = by + vertex(value(bx, by - 1), *best, value(bx, by + 1));
-          if (bx >= ws_x) sx -= nx;  // wrapped: a negative shift
-          if (by >= ws_y) sy -= ny;
-          peaks_of_pair[pair].push_back({2 * pair + j, sx, sy, *best});
-          for (int dy = -nms_cells; dy <= nms_cells; ++dy) {
-            for (int dx = -nms_cells; dx <= nms_cells; ++dx) {
-              work[static_cast<size_t>((by + dy + ny) % ny) * nx +
-                   static_cast<size_t>((bx + dx + nx) % nx)] = -1e30f;
-            }
-          }
-        }
+  auto vertex = [](float l, float c0, float r) {
+    const float d = l - 2 * c0 + r;
+    return d < 0 ? std::clamp(0.5f * (l - r) / d, -0.5f, 0.5f) : 0.0f;
+  };
+  for (int k = 0; k < p.peaks_per_yaw; ++k) {
+    const auto best = std::max_element(work.begin(), work.end());
+    if (*best <= 0.0f) break;
+    const size_t bi = static_cast<size_t>(best - work.begin());
+    const int bx = static_cast<int>(bi % nx), by = static_cast<int>(bi / nx);
+    // Parabolic sub-cell refinement on the unsuppressed correlation.
+    double sx = bx + vertex(value(bx - 1, by), *best, value(bx + 1, by));
+    double sy = by + vertex(value(bx, by - 1), *best, value(bx, by + 1));
+    if (bx >= f.ws_x) sx -= nx;  // wrapped: a negative shift
+    if (by >= f.ws_y) sy -= ny;
+    out->push_back({yaw_index, sx, sy, *best});
+    for (int dy = -nms_cells; dy <= nms_cells; ++dy) {
+      for (int dx = -nms_cells; dx <= nms_cells; ++dx) {
+        work[static_cast<size_t>((by + dy + ny) % ny) * nx +
+             static_cast<size_t>((bx + dx + nx) % nx)] = -1e30f;
       }
     }
   }
-  stats->stopped_early = stopped.load();
+}
 
-  std::vector<Peak> peaks;
-  for (const auto& v : peaks_of_pair) peaks.insert(peaks.end(), v.begin(), v.end());
+// Correlates the model, turned to each listed yaw, with the scene; two yaws per inverse FFT.
+// Per thread: its FFT plan and buffers.
+class YawCorrelator {
+ public:
+  YawCorrelator(const SearchFrame& f, const CorrelationParams& p,
+                const std::vector<Complex>& spec_p, const std::vector<Complex>& spec_q,
+                const std::vector<Column>& m_walls, const std::vector<Column>& m_frees,
+                int yaw_steps)
+      : f_(f),
+        p_(p),
+        spec_p_(spec_p),
+        spec_q_(spec_q),
+        m_walls_(m_walls),
+        m_frees_(m_frees),
+        yaw_steps_(yaw_steps),
+        fft_(f.nx, f.ny),
+        out_(f.size()),
+        corr_(f.size()),
+        m_wall_{f.nx, f.ny, {}},
+        m_free_{f.nx, f.ny, {}} {}
+
+  // Correlations of yaw indices `yaws` (one or two) into peaks.
+  void Run(const int* yaws, int count, const std::vector<char>& allowed, std::vector<Peak>* out) {
+    for (int j = 0; j < count; ++j) ModelSpectrum(yaws[j], &z_[j]);
+    // C = P conj(A) + Q conj(B), A = F(M_wall), B = F(M_free) unpacked from Z; two yaws share
+    // one inverse FFT (their correlations are real: one goes to the imaginary part).
+    const size_t n = f_.size();
+    for (size_t i = 0; i < n; ++i) {
+      const size_t mi = Mirror(i);
+      Complex c[2] = {Complex(0, 0), Complex(0, 0)};
+      for (int j = 0; j < count; ++j) {
+        const Complex zk = z_[j][i], zm = std::conj(z_[j][mi]);
+        const Complex a = 0.5f * (zk + zm);
+        const Complex b = Complex(0.0f, -0.5f) * (zk - zm);
+        c[j] = spec_p_[i] * std::conj(a) + spec_q_[i] * std::conj(b);
+      }
+      out_[i] = c[0] + Complex(0.0f, 1.0f) * c[1];
+    }
+    fft_.Inverse(out_);
+    for (int j = 0; j < count; ++j) {
+      for (size_t i = 0; i < n; ++i) corr_[i] = j == 0 ? out_[i].real() : out_[i].imag();
+      PickPeaks(f_, p_, corr_, allowed, yaws[j], out);
+    }
+  }
+
+ private:
+  // One complex FFT carries the wall (real) and free (imaginary) model images.
+  void ModelSpectrum(int yaw_index, std::vector<Complex>* z) {
+    const size_t n = f_.size();
+    const double yaw = 2.0 * M_PI * yaw_index / yaw_steps_;
+    const Eigen::Matrix2f R = Eigen::Rotation2D<float>(static_cast<float>(yaw)).toRotationMatrix();
+    const Eigen::Vector2f shift = -(R * f_.m_centre);
+    const float fcell = static_cast<float>(f_.cell);
+    m_wall_.v.assign(n, 0.0f);
+    m_free_.v.assign(n, 0.0f);
+    Splat(m_walls_, R, shift, f_.m_origin, fcell, &m_wall_);
+    Splat(m_frees_, R, shift, f_.m_origin, fcell, &m_free_);
+    Finish(p_, &m_wall_, &m_free_);
+    z->resize(n);
+    for (size_t i = 0; i < n; ++i) (*z)[i] = Complex(m_wall_.v[i], m_free_.v[i]);
+    fft_.Forward(*z);
+  }
+
+  // Negative index k -> (-k) mod n, per axis.
+  size_t Mirror(size_t i) const {
+    const int x = static_cast<int>(i % f_.nx), y = static_cast<int>(i / f_.nx);
+    return static_cast<size_t>((f_.ny - y) % f_.ny) * f_.nx +
+           static_cast<size_t>((f_.nx - x) % f_.nx);
+  }
+
+  const SearchFrame& f_;
+  const CorrelationParams& p_;
+  const std::vector<Complex>& spec_p_;
+  const std::vector<Complex>& spec_q_;
+  const std::vector<Column>& m_walls_;
+  const std::vector<Column>& m_frees_;
+  int yaw_steps_;
+  Fft2d fft_;
+  std::vector<Complex> z_[2], out_;
+  std::vector<float> corr_;
+  Raster m_wall_, m_free_;
+};
+
+// The best peaks over all yaws as hypotheses, distinct by nms_radius / nms_yaw_deg.
+std::vector<YawHypothesis> SelectHypotheses(std::vector<Peak> peaks, const SearchFrame& f,
+                                            int yaw_steps, const CorrelationParams& p) {
   std::sort(peaks.begin(), peaks.end(), [](const Peak& a, const Peak& b) {
     return a.score != b.score ? a.score > b.score : a.yaw_index < b.yaw_index;
   });
@@ -370,13 +437,11 @@ std::vector<YawHypothesis> YawSearcher::Search(const LeveledMap& scene, const Le
     h.yaw = 2.0 * M_PI * pk.yaw_index / yaw_steps;
     const Eigen::Matrix2d R = Eigen::Rotation2D<double>(h.yaw).toRotationMatrix();
     // Cell x of the model image lands on cell x + s of the scene image.
-    const Eigen::Vector2d t =
-        (s_origin - m_origin).cast<double>() + cell * Eigen::Vector2d(pk.sx, pk.sy);
-    h.translation = t - R * m_centre.cast<double>();
+    h.translation = f.Landing(pk.sx, pk.sy) - R * f.m_centre.cast<double>();
     h.score = pk.score;
     bool duplicate = false;
     for (const auto& o : out) {
-      double dyaw = std::abs(std::remainder(o.yaw - h.yaw, 2.0 * M_PI));
+      const double dyaw = std::abs(std::remainder(o.yaw - h.yaw, 2.0 * M_PI));
       if (dyaw < nms_yaw && (o.translation - h.translation).norm() < p.nms_radius) {
         duplicate = true;
         break;
@@ -385,6 +450,56 @@ std::vector<YawHypothesis> YawSearcher::Search(const LeveledMap& scene, const Le
     if (!duplicate) out.push_back(h);
   }
   return out;
+}
+
+}  // namespace
+
+std::vector<YawHypothesis> YawSearcher::Search(const LeveledMap& scene, const LeveledMap& model,
+                                               int threads, const std::function<bool()>& keep_going,
+                                               YawSearchStats* stats,
+                                               const std::vector<YawHypothesis>* probes,
+                                               const SearchWindow* window) const {
+  YawSearchStats local_stats;
+  if (stats == nullptr) stats = &local_stats;
+  const CorrelationParams& p = params_;
+  const std::optional<SearchFrame> frame = MakeFrame(scene, model, p);
+  if (!frame) return {};
+  stats->cell = frame->cell;
+  std::vector<Column> s_walls, s_frees, m_walls, m_frees;
+  WallAndFreeColumns(scene, p, frame->cell, &s_walls, &s_frees);
+  WallAndFreeColumns(model, p, frame->cell, &m_walls, &m_frees);
+  if (s_walls.empty() || m_walls.empty()) return {};
+  // Model free columns beyond its occupied radius fall off the model image: no model wall
+  // is near them to be told apart anyway.
+  stats->grid_x = frame->nx;
+  stats->grid_y = frame->ny;
+  std::vector<Complex> spec_p, spec_q;
+  SceneSpectra(*frame, s_walls, s_frees, m_walls, m_frees, p, probes, stats, &spec_p, &spec_q);
+
+  const int yaw_steps = std::max(1, static_cast<int>(std::lround(360.0 / p.yaw_step_deg)));
+  const std::vector<int> yaws = YawIndices(yaw_steps, window);
+  stats->yaw_steps = static_cast<int>(yaws.size());
+  const std::vector<char> allowed = ShiftMask(*frame, window);
+  const int pairs = (static_cast<int>(yaws.size()) + 1) / 2;
+  std::vector<std::vector<Peak>> peaks_of_pair(pairs);
+  std::atomic<bool> stopped{false};
+#pragma omp parallel num_threads(std::max(1, threads))
+  {
+    YawCorrelator correlator(*frame, p, spec_p, spec_q, m_walls, m_frees, yaw_steps);
+#pragma omp for schedule(dynamic, 1)
+    for (int pair = 0; pair < pairs; ++pair) {
+      if (stopped.load() || !keep_going()) {
+        stopped = true;
+        continue;
+      }
+      const int count = std::min(2, static_cast<int>(yaws.size()) - 2 * pair);
+      correlator.Run(&yaws[2 * pair], count, allowed, &peaks_of_pair[pair]);
+    }
+  }
+  stats->stopped_early = stopped.load();
+  std::vector<Peak> peaks;
+  for (const auto& v : peaks_of_pair) peaks.insert(peaks.end(), v.begin(), v.end());
+  return SelectHypotheses(std::move(peaks), *frame, yaw_steps, p);
 }
 
 }  // namespace atlas::alignment

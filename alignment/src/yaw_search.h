@@ -15,6 +15,7 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <cmath>
 #include <functional>
 #include <vector>
 
@@ -38,8 +39,17 @@ struct YawHypothesis {
   double score = 0.0;                                     // correlation score (relative only)
 };
 
+// Restricts the search around a prior (leveled frames): only yaws within max_yaw of `yaw`, and
+// only shifts that put the model's xy centre within max_distance of centre_xy.
+struct SearchWindow {
+  double yaw = 0.0;                                     // radians
+  double max_yaw = M_PI;                                // radians
+  Eigen::Vector2d centre_xy = Eigen::Vector2d::Zero();  // metres, scene leveled frame
+  double max_distance = 1e30;                           // metres
+};
+
 struct YawSearchStats {
-  int yaw_steps = 0;
+  int yaw_steps = 0;                 // searched (all of the circle, or those in the window)
   int grid_x = 0, grid_y = 0;        // FFT size
   double cell = 0.0;                 // 2D cell actually used, metres
   bool stopped_early = false;        // out of time before all yaws were tried
@@ -54,9 +64,11 @@ class YawSearcher {
   // `probes`: optional poses whose correlation score is evaluated directly into
   // stats->probe_scores (to compare a known pose with the peaks).
   // `keep_going` is polled between yaw steps; when it returns false the search stops early.
+  // `window` (may be null) restricts the yaws and shifts searched.
   std::vector<YawHypothesis> Search(const LeveledMap& scene, const LeveledMap& model, int threads,
                                     const std::function<bool()>& keep_going, YawSearchStats* stats,
-                                    const std::vector<YawHypothesis>* probes = nullptr) const;
+                                    const std::vector<YawHypothesis>* probes = nullptr,
+                                    const SearchWindow* window = nullptr) const;
 
  private:
   CorrelationParams params_;

@@ -40,6 +40,8 @@ ParamTable YawSearchParamTable(YawSearchParams& p) {
       {"icp.damping", &p.icp.damping, 0.0, 1e3},
       {"icp.min_correspondences", &p.icp.min_correspondences, 3, 1e9},
       {"icp.final_full_resolution", &p.icp.final_full_resolution},
+      {"refine.max_translation", &p.refine.max_translation, 0.0, 1e3},
+      {"refine.max_rotation_deg", &p.refine.max_rotation_deg, 0.0, 180.0},
   };
   for (ParamRef& ref : VerifyParamTable(p.verify)) table.push_back(std::move(ref));
   return table;

@@ -53,19 +53,33 @@ nlohmann::json ResultJson(const alignment::AlignResult& r) {
     // A stage that ran twice (e.g. refinement per hypothesis) adds up.
     stages[name] = stages.value(name, 0.0) + seconds;
   }
+  nlohmann::json information = nlohmann::json::array();  // 6 x 6, row-major
+  for (int row = 0; row < 6; ++row) {
+    for (int col = 0; col < 6; ++col) information.push_back(r.information(row, col));
+  }
   return {{"success", r.success},
           {"T_scene_model", matrix},
           {"scores", scores},
           {"stages", stages},
           {"reason", r.reason},
+          {"reason_code", std::string(alignment::AlignReasonName(r.reason_code))},
           {"method", r.method},
+          {"information", information},
+          {"overlap", r.overlap},
+          {"verification_score", r.verification_score},
+          {"runner_up_score", r.runner_up_score},
           {"total_seconds", r.total_seconds}};
 }
 
 void PrintSummary(const alignment::AlignResult& r) {
   std::cout << "method:   " << r.method << "\n";
   std::cout << "result:   " << (r.success ? "matched" : "no match") << "\n";
-  if (!r.success) std::cout << "reason:   " << r.reason << "\n";
+  if (!r.success) {
+    std::cout << "reason:   " << r.reason << " (" << alignment::AlignReasonName(r.reason_code)
+              << ")\n";
+  }
+  std::cout << absl::StrFormat("overlap:  %.3f (verification score %.3f, runner-up %.3f)\n",
+                               r.overlap, r.verification_score, r.runner_up_score);
   const Eigen::Matrix4d& m = r.T_scene_model;
   std::cout << (r.success ? "T_scene_model:\n" : "T_scene_model (not accepted):\n");
   for (int i = 0; i < 4; ++i) {
@@ -112,12 +126,13 @@ int RunAlign(const AlignOptions& o) {
   absl::StatusOr<std::unique_ptr<octomap::OcTree>> model = LoadOctree(o.model);
   if (!model.ok()) return ReportError(kCmd, model.status());
 
-  const alignment::Aligner aligner(params);
-  alignment::ProgressCallback progress;
+  absl::StatusOr<alignment::Aligner> aligner = alignment::Aligner::Create(params);
+  if (!aligner.ok()) return ReportUsage(kCmd, std::string(aligner.status().message()));
+  alignment::AlignOptions options;
   std::mutex progress_mutex;
   const bool tty = StderrIsTty();
   if (tty) {
-    progress = [&progress_mutex](std::string_view stage, double fraction) {
+    options.progress = [&progress_mutex](std::string_view stage, double fraction) {
       std::lock_guard<std::mutex> lock(progress_mutex);
       std::cerr << absl::StrFormat("\r\x1b[K[%3d%%] %s",
                                    static_cast<int>(std::lround(fraction * 100)),
@@ -125,7 +140,7 @@ int RunAlign(const AlignOptions& o) {
                 << std::flush;
     };
   }
-  const alignment::AlignResult result = aligner.Align(**scene, **model, progress);
+  const alignment::AlignResult result = aligner->Align(**scene, **model, options);
   if (tty) std::cerr << "\r\x1b[K" << std::flush;
   if (o.json) {
     std::cout << ResultJson(result).dump(2) << std::endl;

@@ -6,6 +6,7 @@
 #include <atomic>
 #include <mutex>
 
+#include "aligner_test_util.h"
 #include "atlas/alignment/aligner_params.h"
 #include "atlas/alignment/frames.h"
 #include "yaw_test_util.h"
@@ -15,33 +16,15 @@ namespace {
 
 using testing::CropMove;
 using testing::MakePose;
+using testing::Pair;
+using testing::ReadOt;
+using testing::Unhurried;
 
-std::unique_ptr<octomap::OcTree> ReadOt(const std::string& name) {
-  std::unique_ptr<octomap::AbstractOcTree> tree(
-      octomap::AbstractOcTree::read(std::string(ATLAS_TEST_DATA_DIR "/") + name));
-  auto* oc = dynamic_cast<octomap::OcTree*>(tree.get());
-  if (oc == nullptr) return nullptr;
-  tree.release();
-  return std::unique_ptr<octomap::OcTree>(oc);
-}
-
-// One geb079 pair: the scene is the western 18 m, the model the next 16 m (4 m shared), moved
-// by a yaw of 150 degrees, a tilt and a shift. truth = T_scene_model.
-struct GebPair {
-  std::unique_ptr<octomap::OcTree> scene, model;
-  Transform truth;
-};
-
-const GebPair& Pair() {
-  static const GebPair* pair = [] {
-    auto* p = new GebPair;
-    const Transform T_model_map = MakePose(150.0, 3.0, -2.0, Eigen::Vector3d(5.0, -8.0, 0.3));
-    p->scene = CropMove(testing::Geb079(), testing::GebSceneBox(), Transform::Identity());
-    p->model = CropMove(testing::Geb079(), testing::GebModelBox(), T_model_map);
-    p->truth = T_model_map.inverse();
-    return p;
-  }();
-  return *pair;
+// Create() must accept the parameters the tests use.
+Aligner Make(const AlignerParams& params = Unhurried()) {
+  absl::StatusOr<Aligner> aligner = Aligner::Create(params);
+  EXPECT_TRUE(aligner.ok()) << aligner.status();
+  return *std::move(aligner);
 }
 
 void ExpectPose(const AlignResult& result, const Transform& truth, double max_rot_deg,
@@ -50,13 +33,14 @@ void ExpectPose(const AlignResult& result, const Transform& truth, double max_ro
   for (const auto& [key, value] : result.scores) scores += " " + key + "=" + std::to_string(value);
   ASSERT_TRUE(result.success) << "reason: " << result.reason << "; scores:" << scores;
   EXPECT_TRUE(result.reason.empty());
+  EXPECT_EQ(result.reason_code, AlignReason::kNone);
   const Transform estimate(result.T_scene_model);
   EXPECT_LT(RotationErrorDeg(estimate, truth), max_rot_deg);
   EXPECT_LT(TranslationError(estimate, truth), max_trans);
 }
 
 TEST(AlignerTest, AlignsAGeb079Pair) {
-  const Aligner aligner(AlignerParams{});
+  const Aligner aligner = Make();
   const AlignResult result = aligner.Align(*Pair().scene, *Pair().model);
   ExpectPose(result, Pair().truth, 1.0, 0.16);  // 2 x resolution (8 cm)
   EXPECT_EQ(result.method, "default");
@@ -71,11 +55,15 @@ TEST(AlignerTest, AlignsAGeb079Pair) {
   }
   EXPECT_LT(result.scores.at("conflict_ratio_model"), 0.1);
   EXPECT_GT(result.scores.at("overlap_model"), 0.03);
+  // The typed fields repeat the scores they stand for.
+  EXPECT_GT(result.overlap, 0.03);
+  EXPECT_DOUBLE_EQ(result.verification_score, result.scores.at("score"));
+  EXPECT_DOUBLE_EQ(result.runner_up_score, result.scores.at("second_score"));
 }
 
 // The facade makes the smaller map the scene; the answer is always in the caller's terms.
 TEST(AlignerTest, SwappedInputsGiveTheInverse) {
-  const Aligner aligner(AlignerParams{});
+  const Aligner aligner = Make();
   const AlignResult forward = aligner.Align(*Pair().scene, *Pair().model);
   const AlignResult backward = aligner.Align(*Pair().model, *Pair().scene);
   ExpectPose(forward, Pair().truth, 1.0, 0.16);
@@ -89,21 +77,15 @@ TEST(AlignerTest, ThesisPairFr079T1) {
   const auto model = ReadOt("fr_079_t1/model.ot");
   ASSERT_NE(scene, nullptr);
   ASSERT_NE(model, nullptr);
-  const double d = M_PI / 180.0;
-  Transform T = Transform::Identity();  // p_model = T p_map, R = Rx(5) Ry(5) Rz(60)
-  T.linear() = (Eigen::AngleAxisd(5 * d, Eigen::Vector3d::UnitX()) *
-                Eigen::AngleAxisd(5 * d, Eigen::Vector3d::UnitY()) *
-                Eigen::AngleAxisd(60 * d, Eigen::Vector3d::UnitZ()))
-                   .toRotationMatrix();
-  T.translation() = Eigen::Vector3d(12, 6, 0.5);
   std::mutex mutex;
   std::vector<std::pair<std::string, double>> progress;
-  const AlignResult result =
-      Aligner(AlignerParams{}).Align(*scene, *model, [&](std::string_view stage, double fraction) {
-        std::lock_guard<std::mutex> lock(mutex);
-        progress.emplace_back(std::string(stage), fraction);
-      });
-  ExpectPose(result, T.inverse(), 0.5, 0.05);
+  AlignOptions options;
+  options.progress = [&](std::string_view stage, double fraction) {
+    std::lock_guard<std::mutex> lock(mutex);
+    progress.emplace_back(std::string(stage), fraction);
+  };
+  const AlignResult result = Make().Align(*scene, *model, options);
+  ExpectPose(result, testing::Fr079T1Truth(), 0.5, 0.05);
   ASSERT_GE(progress.size(), 3u);
   for (size_t i = 1; i < progress.size(); ++i)
     EXPECT_GE(progress[i].second, progress[i - 1].second);
@@ -122,7 +104,7 @@ TEST(AlignerTest, OutdoorPairFarFromTheOriginKeepsItsTilt) {
   const auto model =
       CropMove(*map, Box::FromCorners(Eigen::Vector3d(30, 150, 7.5), Eigen::Vector3d(110, 227, 41)),
                T_model_map);
-  const AlignResult result = Aligner(AlignerParams{}).Align(*scene, *model);
+  const AlignResult result = Make().Align(*scene, *model);
   ExpectPose(result, T_model_map.inverse(), 0.3, 2 * map->getResolution());
 }
 
@@ -135,10 +117,12 @@ TEST(AlignerTest, NonOverlappingPairIsRejected) {
       CropMove(testing::Geb079(),
                Box::FromCorners(Eigen::Vector3d(16, -7.6, -0.5), Eigen::Vector3d(31, 7.5, 3)),
                MakePose(70.0, 2.0, 1.0, Eigen::Vector3d(-3, 4, 0.1)));
-  const AlignResult result = Aligner(AlignerParams{}).Align(*scene, *model);
+  const AlignResult result = Make().Align(*scene, *model);
   EXPECT_FALSE(result.success);
   EXPECT_FALSE(result.reason.empty());
   EXPECT_FALSE(result.stage_seconds.empty());
+  EXPECT_NE(result.reason_code, AlignReason::kNone);
+  EXPECT_NE(result.reason_code, AlignReason::kOutOfTime);
 }
 
 // A synthetic room piece at 10 cm: an occupied floor (z = 0) over x in [0, 4] m, y in
@@ -171,38 +155,56 @@ TEST(AlignerTest, SingleWallPairIsRejectedAsUnconstrained) {
   const Transform T_model_room = MakePose(30.0, 0.0, 0.0, Eigen::Vector3d(1.0, -0.5, 0.2));
   const auto scene = SyntheticRoom(0.0, 4.0, false, Transform::Identity());
   const auto model = SyntheticRoom(0.3, 3.7, false, T_model_room);
-  const AlignResult result = Aligner(AlignerParams{}).Align(*scene, *model);
+  const AlignResult result = Make().Align(*scene, *model);
   EXPECT_FALSE(result.success);
   EXPECT_NE(result.reason.find("not constrained"), std::string::npos) << result.reason;
+  EXPECT_EQ(result.reason_code, AlignReason::kUnconstrained);
   // The eigenvalue ratio alone refuses it (shifted re-verification off).
-  AlignerParams eigen_only;
+  AlignerParams eigen_only = Unhurried();
   eigen_only.yaw.verify.shift_cells = 0.0;
-  const AlignResult by_eigen = Aligner(eigen_only).Align(*scene, *model);
+  const AlignResult by_eigen = Make(eigen_only).Align(*scene, *model);
   EXPECT_FALSE(by_eigen.success);
   EXPECT_NE(by_eigen.reason.find("constraint ratio"), std::string::npos) << by_eigen.reason;
+  EXPECT_EQ(by_eigen.reason_code, AlignReason::kUnconstrained);
 }
 
 TEST(AlignerTest, CornerPairIsAccepted) {
   const Transform T_model_room = MakePose(30.0, 0.0, 0.0, Eigen::Vector3d(1.0, -0.5, 0.2));
   const auto scene = SyntheticRoom(0.0, 4.5, true, Transform::Identity());
   const auto model = SyntheticRoom(0.0, 3.5, true, T_model_room);
-  const AlignResult result = Aligner(AlignerParams{}).Align(*scene, *model);
+  const AlignResult result = Make().Align(*scene, *model);
   ExpectPose(result, T_model_room.inverse(), 1.0, 0.1);
 }
 
-TEST(AlignerTest, UnknownMethodSaysSo) {
-  AlignerParams params;
-  params.method = "x";
-  const AlignResult result = Aligner(params).Align(*Pair().scene, *Pair().model);
-  EXPECT_FALSE(result.success);
-  EXPECT_EQ(result.reason, "unknown method 'x'");
+TEST(AlignerTest, CreateRefusesAnUnknownMethodAndABadParameter) {
+  AlignerParams unknown;
+  unknown.method = "x";
+  const absl::StatusOr<Aligner> a = Aligner::Create(unknown);
+  EXPECT_EQ(a.status().code(), absl::StatusCode::kInvalidArgument);
+  EXPECT_NE(a.status().message().find("unknown method 'x'"), std::string::npos) << a.status();
+  AlignerParams levels;
+  levels.yaw.icp.levels = 0;  // the table allows 1-10
+  const absl::StatusOr<Aligner> b = Aligner::Create(levels);
+  EXPECT_EQ(b.status().code(), absl::StatusCode::kInvalidArgument);
+  EXPECT_NE(b.status().message().find("yaw.icp.levels"), std::string::npos) << b.status();
+  AlignerParams threads;
+  threads.threads = 0;
+  EXPECT_EQ(Aligner::Create(threads).status().code(), absl::StatusCode::kInvalidArgument);
+  AlignerParams thesis;
+  thesis.method = "thesis-sacia-icp";
+  thesis.thesis.scores.min_inlier_fraction = 2.0;
+  const absl::StatusOr<Aligner> c = Aligner::Create(thesis);
+  EXPECT_NE(c.status().message().find("thesis.scores.min_inlier_fraction"), std::string::npos)
+      << c.status();
+  EXPECT_TRUE(Aligner::Create(AlignerParams{}).ok());
 }
 
 TEST(AlignerTest, ExhaustedBudgetGivesAReason) {
   AlignerParams params;
   params.time_budget_seconds = 0.0;
-  const AlignResult result = Aligner(params).Align(*Pair().scene, *Pair().model);
+  const AlignResult result = Make(params).Align(*Pair().scene, *Pair().model);
   EXPECT_FALSE(result.success);
+  EXPECT_EQ(result.reason_code, AlignReason::kOutOfTime);
   EXPECT_NE(result.reason.find("time budget exhausted"), std::string::npos) << result.reason;
 }
 

@@ -31,6 +31,17 @@ std::unique_ptr<octomap::OcTree> MovedCrop(const Eigen::Vector3d& min, const Eig
   return tree;
 }
 
+// Both maps prepared, then the pipeline, as the facade runs it.
+AlignResult PrepareAndRun(std::string_view method, const octomap::OcTree& scene,
+                          const octomap::OcTree& model, const ThesisParams& params,
+                          const PipelineContext& context) {
+  auto s = PrepareThesisMap(scene, params, 1, context);
+  auto m = PrepareThesisMap(model, params, 1, context);
+  EXPECT_TRUE(s.ok() && m.ok());
+  if (!s.ok() || !m.ok()) return AlignResult{};
+  return RunThesisPipeline(method, **s, **m, params, context);
+}
+
 TEST(ThesisPipelineTest, MethodNamesStartWithTheThesisDefault) {
   const std::vector<std::string> names = ThesisMethodNames();
   ASSERT_GE(names.size(), 5u);
@@ -44,21 +55,30 @@ TEST(ThesisPipelineTest, MethodNamesStartWithTheThesisDefault) {
 TEST(ThesisPipelineTest, UnknownMethodAndEmptyMapsFailWithAReason) {
   octomap::OcTree empty(0.1);
   const PipelineContext context(10.0, 1, nullptr);
-  const AlignResult unknown = RunThesisPipeline("thesis-magic", empty, empty, {}, context);
+  const AlignResult unknown = PrepareAndRun("thesis-magic", empty, empty, {}, context);
   EXPECT_FALSE(unknown.success);
   EXPECT_NE(unknown.reason.find("unknown"), std::string::npos);
-  const AlignResult none = RunThesisPipeline("thesis-sacia-icp", empty, empty, {}, context);
+  EXPECT_EQ(unknown.reason_code, AlignReason::kInvalidInput);
+  const AlignResult none = PrepareAndRun("thesis-sacia-icp", empty, empty, {}, context);
   EXPECT_FALSE(none.success);
   EXPECT_FALSE(none.reason.empty());
+  EXPECT_EQ(none.reason_code, AlignReason::kTooFewPoints);
 }
 
 TEST(ThesisPipelineTest, ZeroBudgetStopsWithAReason) {
   const Eigen::Matrix4f identity = Eigen::Matrix4f::Identity();
   const auto scene = MovedCrop({-8, -7.5, -0.5}, {-2, 0, 3}, identity);
   const PipelineContext context(0.0, 1, nullptr);
-  const AlignResult r = RunThesisPipeline("thesis-sacia-icp", *scene, *scene, {}, context);
+  auto prepared = PrepareThesisMap(*scene, {}, 1, context);
+  EXPECT_EQ(prepared.status().code(), absl::StatusCode::kDeadlineExceeded);
+  // Prepared in time, aligned without time.
+  const PipelineContext unhurried(300.0, 1, nullptr);
+  prepared = PrepareThesisMap(*scene, {}, 1, unhurried);
+  ASSERT_TRUE(prepared.ok());
+  const AlignResult r = RunThesisPipeline("thesis-sacia-icp", **prepared, **prepared, {}, context);
   EXPECT_FALSE(r.success);
-  EXPECT_NE(r.reason.find("out of time"), std::string::npos) << r.reason;
+  EXPECT_EQ(r.reason_code, AlignReason::kOutOfTime);
+  EXPECT_NE(r.reason.find("time budget exhausted"), std::string::npos) << r.reason;
 }
 
 // End to end on a geb079 pair: the scene is x in [-8, 3] m, the model x in [-3, 9] m (5-6 m
@@ -74,7 +94,7 @@ TEST(ThesisPipelineTest, SacIaIcpRecoversAKnownTransformOnAGeb079Pair) {
     if (stages.empty() || stages.back() != stage) stages.emplace_back(stage);
   };
   const PipelineContext context(300.0, 2, &progress);
-  const AlignResult r = RunThesisPipeline("thesis-sacia-icp", *scene, *model, {}, context);
+  const AlignResult r = PrepareAndRun("thesis-sacia-icp", *scene, *model, {}, context);
   const Eigen::Matrix4f estimate = r.T_scene_model.cast<float>();
   const double rotation_error = testing::RotationErrorDeg(estimate, truth);
   const double translation_error = testing::TranslationError(estimate, truth);
@@ -95,7 +115,7 @@ TEST(ThesisPipelineTest, SacIaIcpRecoversAKnownTransformOnAGeb079Pair) {
   }
   EXPECT_LT(r.scores.at("f_s1"), ThesisScoreParams{}.fs1_max);
   EXPECT_FALSE(r.stage_seconds.empty());
-  EXPECT_EQ(stages.front(), "octree_to_cloud");
+  EXPECT_EQ(stages.front(), "scene_features");
   // The selected pose also passed occupancy verification (our addition to 8.5.10).
   EXPECT_TRUE(r.scores.count("conflict_ratio_model"));
   EXPECT_LT(r.scores.at("conflict_ratio_model"), VerifyParams{}.max_conflict_ratio);
@@ -106,8 +126,9 @@ TEST(ThesisPipelineTest, SacIaIcpRecoversAKnownTransformOnAGeb079Pair) {
   ThesisParams strict;
   strict.verify.min_overlap_fraction = 0.99;
   const PipelineContext quiet(300.0, 2, nullptr);
-  const AlignResult refused = RunThesisPipeline("thesis-sacia-icp", *scene, *model, strict, quiet);
+  const AlignResult refused = PrepareAndRun("thesis-sacia-icp", *scene, *model, strict, quiet);
   EXPECT_FALSE(refused.success);
+  EXPECT_EQ(refused.reason_code, AlignReason::kNoOverlap);
   EXPECT_NE(refused.reason.find("occupancy verification refused"), std::string::npos)
       << refused.reason;
   EXPECT_NE(refused.reason.find("overlap too small"), std::string::npos) << refused.reason;

@@ -34,9 +34,15 @@ TEST(AtlasctlAlign, Fr079T1MatchesTheGroundTruth) {
   const nlohmann::json j = nlohmann::json::parse(r.out);  // exactly one JSON object
   ASSERT_TRUE(j.is_object());
   for (const char* key :
-       {"success", "T_scene_model", "scores", "stages", "reason", "method", "total_seconds"}) {
+       {"success", "T_scene_model", "scores", "stages", "reason", "method", "total_seconds",
+        "reason_code", "information", "overlap", "verification_score", "runner_up_score"}) {
     EXPECT_TRUE(j.contains(key)) << key;
   }
+  EXPECT_EQ(j.at("reason_code"), "none");
+  ASSERT_EQ(j.at("information").size(), 36u);
+  EXPECT_GT(j.at("information").at(35).get<double>(), 0.0);  // t_z x t_z
+  EXPECT_GT(j.at("overlap").get<double>(), 0.0);
+  EXPECT_GT(j.at("verification_score").get<double>(), 0.0);
   EXPECT_TRUE(j.at("scores").is_object());
   EXPECT_TRUE(j.at("stages").is_object());
   ASSERT_EQ(j.at("T_scene_model").size(), 16u);

@@ -262,7 +262,12 @@ int main(int argc, char** argv) {
   std::printf("%-12s %-34s %5s %6s %5s %8s %8s %7s %7s %s\n", "set", "scenario", "r", "match", "ok",
               "rot_deg", "trans_m", "T_err", "time_s", "verdict / reason");
   for (const auto& [set_name, params] : sets) {
-    const atlas::alignment::Aligner aligner(params);
+    absl::StatusOr<atlas::alignment::Aligner> created = atlas::alignment::Aligner::Create(params);
+    if (!created.ok()) {
+      std::cerr << "set " << set_name << ": " << created.status() << "\n";
+      return 1;
+    }
+    const atlas::alignment::Aligner& aligner = *created;
     for (const std::string& name : names) {
       const fs::path dir = fs::path(scenarios_dir) / name;
       Row row;

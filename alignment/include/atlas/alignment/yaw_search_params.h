@@ -69,6 +69,14 @@ struct IcpParams {
   bool final_full_resolution = true;       // a last level with full-resolution model points
 };
 
+// Aligner::Refine(): local refinement from a given guess. A refined pose farther than this from
+// the guess is refused (the guess was wrong, or the ICP slid into another optimum), measured at
+// the model's centroid like the distinctness of two poses.
+struct RefineParams {
+  double max_translation = 1.0;    // metres
+  double max_rotation_deg = 10.0;  // degrees
+};
+
 struct YawSearchParams {
   YawCloudParams cloud;      // keys "cloud.*"
   LevelingParams level;      // keys "level.*"
@@ -76,6 +84,7 @@ struct YawSearchParams {
   HeightParams height;       // keys "height.*"
   IcpParams icp;             // keys "icp.*"
   VerifyParams verify;       // keys "verify.*"
+  RefineParams refine;       // keys "refine.*"
 };
 
 // Named references into `params` for SetAlignerParam (keys without the "yaw." prefix).

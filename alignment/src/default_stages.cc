@@ -1,0 +1,206 @@
+#include "default_stages.h"
+
+#include <Eigen/Eigenvalues>
+#include <algorithm>
+#include <cmath>
+#include <sstream>
+
+#include "atlas/alignment/frames.h"
+
+namespace atlas::alignment {
+
+DefaultPair::DefaultPair(const YawMap& scene, const YawMap& model, const YawSearchParams& params,
+                         const PipelineContext& context)
+    : scene_(scene),
+      model_(model),
+      params_(params),
+      context_(context),
+      verifier_(params.verify),
+      scene_v_(scene.verify.view()),
+      model_v_(model.verify.view()),
+      icp_(params.icp, scene.points_level, scene.normals_level, scene.working_resolution) {}
+
+Eigen::Isometry3d DefaultPair::FromLevel(const Eigen::Isometry3d& T_ls_lm) const {
+  const Eigen::Isometry3d R_ls(scene_.leveling.R_level_map);
+  const Eigen::Isometry3d R_lm(model_.leveling.R_level_map);
+  return R_ls.inverse() * T_ls_lm * R_lm;
+}
+
+Eigen::Isometry3d DefaultPair::ToLevel(const Eigen::Isometry3d& T_scene_model) const {
+  const Eigen::Isometry3d R_ls(scene_.leveling.R_level_map);
+  const Eigen::Isometry3d R_lm(model_.leveling.R_level_map);
+  return R_ls * T_scene_model * R_lm.inverse();
+}
+
+Verification DefaultPair::Verify(const Eigen::Isometry3d& T_scene_model) const {
+  return verifier_.Verify(scene_v_, model_v_, T_scene_model);
+}
+
+void DefaultPair::RefineAndVerify(const Eigen::Isometry3d& T_ls_lm, Candidate* c) const {
+  c->icp = icp_.Align(model_.points_level, T_ls_lm, ShouldStop());
+  if (c->icp.stopped) return;                        // evaluated stays false
+  if (!c->icp.ok) c->icp.T_target_source = T_ls_lm;  // verify the unrefined pose instead
+  c->T_scene_model = FromLevel(c->icp.T_target_source);
+  c->verification = Verify(c->T_scene_model);
+  c->evaluated = true;
+}
+
+double DefaultPair::CentroidDistance(const Eigen::Isometry3d& a, const Eigen::Isometry3d& b) const {
+  return (a * model_.centroid - b * model_.centroid).norm();
+}
+
+bool DefaultPair::SamePose(const Eigen::Isometry3d& a, const Eigen::Isometry3d& b) const {
+  return RotationErrorDeg(a, b) < params_.verify.distinct_rotation_deg &&
+         CentroidDistance(a, b) < params_.verify.distinct_translation;
+}
+
+namespace {
+
+constexpr size_t kMinPoints = 50;
+
+}  // namespace
+
+StageOutcome CheckPointCounts(const YawMap& scene, const YawMap& model, AlignResult* result) {
+  result->scores["tilt_scene_deg"] = scene.leveling.tilt_deg;
+  result->scores["tilt_model_deg"] = model.leveling.tilt_deg;
+  result->scores["occupied_scene"] = static_cast<double>(scene.verify.occupied_total);
+  result->scores["occupied_model"] = static_cast<double>(model.verify.occupied_total);
+  if (scene.points.size() >= kMinPoints && model.points.size() >= kMinPoints) return std::nullopt;
+  return Refusal{AlignReason::kTooFewPoints, "too few occupied voxels to align (scene " +
+                                                 std::to_string(scene.verify.occupied_total) +
+                                                 ", model " +
+                                                 std::to_string(model.verify.occupied_total) + ")"};
+}
+
+namespace {
+
+// The accepted pose as it goes through the last checks.
+struct FinalPose {
+  Eigen::Isometry3d T_scene_model;
+  Eigen::Isometry3d T_level;  // the same between the leveled frames
+  Verification verification;
+  Eigen::Matrix3d translation_information;  // of the ICP that produced it, leveled scene frame
+  double rms = 0.0;
+};
+
+// A last ICP level with full-resolution model points; kept only if it still passes and stays
+// the same pose.
+void RefineFullResolution(const DefaultPair& pair, AlignResult* result, FinalPose* pose) {
+  if (!pair.params().icp.final_full_resolution || pair.context().ShouldStop()) return;
+  pair.context().Report("refine", 0.9);
+  StageTimer timer(*result, "refine");
+  const IcpResult fine =
+      pair.icp().RefineFine(pair.model().verify_level, pose->T_level, pair.ShouldStop());
+  if (!fine.ok) return;
+  const Eigen::Isometry3d T = pair.FromLevel(fine.T_target_source);
+  const Verification v = pair.Verify(T);
+  if (!v.passes || !pair.SamePose(T, pose->T_scene_model)) return;
+  pose->T_scene_model = T;
+  pose->T_level = fine.T_target_source;
+  pose->verification = v;
+  pose->translation_information = fine.translation_information;
+  pose->rms = fine.rms;
+}
+
+// The 6x6 information in the scene's own frame: the ICP's is over the leveled frames, where
+// (omega, t) of the scene frame are R_ls (omega, t); so H_scene = B^T H_level B with
+// B = diag(R_ls, R_ls).
+Eigen::Matrix<double, 6, 6> PoseInformation(const DefaultPair& pair, const FinalPose& pose) {
+  const Eigen::Vector3d pivot_level =
+      pose.T_level * (pair.model().leveling.R_level_map * pair.model().centroid);
+  // Voxel quantisation: a centre is uniformly off by up to half a voxel along the normal.
+  const double min_sigma = pair.scene().resolution / std::sqrt(12.0);
+  const Eigen::Matrix<double, 6, 6> H_level =
+      pair.icp().Information(pair.model().verify_level, pose.T_level, pivot_level, min_sigma);
+  Eigen::Matrix<double, 6, 6> B = Eigen::Matrix<double, 6, 6>::Zero();
+  B.topLeftCorner<3, 3>() = pair.scene().leveling.R_level_map;
+  B.bottomRightCorner<3, 3>() = pair.scene().leveling.R_level_map;
+  const Eigen::Matrix<double, 6, 6> H = B.transpose() * H_level * B;
+  return 0.5 * (H + H.transpose());
+}
+
+std::string NotConstrainedMessage(const DefaultPair& pair, const Eigen::Vector3d& weak_level,
+                                  const std::string& why) {
+  const Eigen::Vector3d weak = pair.scene().leveling.R_level_map.transpose() * weak_level;
+  std::ostringstream out;
+  out.precision(2);
+  out << "pose not constrained along (" << weak.x() << ", " << weak.y() << ", " << weak.z()
+      << ") of the scene frame: " << why;
+  return out.str();
+}
+
+// Occupancy agreement cannot tell a slide along a wall from the truth when nothing in the
+// overlap faces that direction, so the surfaces ICP matched must constrain every translation
+// direction. Eigenvalues ascending; the information is in the scene's leveled frame.
+StageOutcome CheckConstraintRatio(const DefaultPair& pair,
+                                  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d>& eig,
+                                  AlignResult* result) {
+  const double largest = eig.eigenvalues()(2);
+  const double ratio = largest > 0 ? std::max(0.0, eig.eigenvalues()(0)) / largest : 0.0;
+  result->scores["constraint_ratio"] = ratio;
+  const double min_ratio = pair.params().verify.min_constraint_ratio;
+  if (ratio >= min_ratio) return std::nullopt;
+  std::ostringstream why;
+  why.precision(2);
+  why << "translational constraint ratio " << ratio << " < " << min_ratio
+      << " (the overlap may slide along its surfaces)";
+  return Refusal{AlignReason::kUnconstrained,
+                 NotConstrainedMessage(pair, eig.eigenvectors().col(0), why.str())};
+}
+
+// The accepted pose must be a sharp occupancy optimum along every principal direction of the
+// information (both signs), or a neighbouring pose explains the data as well and the merge
+// could be off by a slide.
+StageOutcome CheckShiftedPoses(const DefaultPair& pair, const FinalPose& pose,
+                               const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d>& eig,
+                               AlignResult* result) {
+  const VerifyParams& p = pair.params().verify;
+  const double score = pose.verification.score;
+  if (p.shift_cells <= 0 || score <= 0) return std::nullopt;
+  const double step = p.shift_cells * pair.scene().working_resolution;
+  double weakest_drop = 1.0;
+  int weakest_axis = 0;
+  for (int axis = 0; axis < 3; ++axis) {
+    double best_shifted = -1e9;
+    for (double sign : {-1.0, 1.0}) {
+      Eigen::Isometry3d shift = Eigen::Isometry3d::Identity();
+      shift.translation() = sign * step * eig.eigenvectors().col(axis);
+      const Verification v = pair.Verify(pair.FromLevel(shift * pose.T_level));
+      best_shifted = std::max(best_shifted, v.score);
+    }
+    const double drop = 1.0 - best_shifted / score;
+    if (drop < weakest_drop) {
+      weakest_drop = drop;
+      weakest_axis = axis;
+    }
+  }
+  result->scores["shift_score_drop"] = weakest_drop;
+  if (weakest_drop >= p.min_shift_drop) return std::nullopt;
+  std::ostringstream why;
+  why.precision(2);
+  why << "the pose shifted " << step << " m along it loses only " << weakest_drop * 100
+      << "% of the occupancy score (a loss of at least " << p.min_shift_drop * 100
+      << "% is required)";
+  return Refusal{AlignReason::kUnconstrained,
+                 NotConstrainedMessage(pair, eig.eigenvectors().col(weakest_axis), why.str())};
+}
+
+}  // namespace
+
+StageOutcome AcceptPose(const DefaultPair& pair, const Candidate& best, AlignResult* result) {
+  FinalPose pose{best.T_scene_model, best.icp.T_target_source, best.verification,
+                 best.icp.translation_information, best.icp.rms};
+  RefineFullResolution(pair, result, &pose);
+  result->scores["icp_rms"] = pose.rms;
+  pose.verification.ExportScores(&result->scores);
+  result->T_scene_model = pose.T_scene_model.matrix();
+  result->verification_score = pose.verification.score;
+  // The scene is the smaller map.
+  result->overlap = pose.verification.overlap_scene;
+  result->information = PoseInformation(pair, pose);
+  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig(pose.translation_information);
+  if (StageOutcome refusal = CheckConstraintRatio(pair, eig, result)) return refusal;
+  return CheckShiftedPoses(pair, pose, eig, result);
+}
+
+}  // namespace atlas::alignment
