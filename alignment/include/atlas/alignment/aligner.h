@@ -34,14 +34,14 @@ namespace atlas::alignment {
 // Why an alignment did not produce an accepted pose. kNone on success.
 enum class AlignReason : int {
   kNone = 0,
-  kInvalidInput = 1,    // empty map, bad resolution, a prepared map of another method
-  kTooFewPoints = 2,    // not enough occupied structure to align
-  kNoHypothesis = 3,    // the search produced no candidate pose
-  kNoOverlap = 4,       // no candidate passed occupancy verification
-  kAmbiguous = 5,       // two distinct poses pass with scores too close to tell apart
-  kUnconstrained = 6,   // the pose can slide along the overlap's surfaces
-  kOutOfTime = 7,       // the time budget ran out
-  kCancelled = 8,       // the cancel token was set
+  kInvalidInput = 1,        // empty map, bad resolution, a prepared map of another method
+  kTooFewPoints = 2,        // not enough occupied structure to align
+  kNoHypothesis = 3,        // the search produced no candidate pose
+  kNoOverlap = 4,           // no candidate passed occupancy verification
+  kAmbiguous = 5,           // two distinct poses pass with scores too close to tell apart
+  kUnconstrained = 6,       // the pose can slide along the overlap's surfaces
+  kOutOfTime = 7,           // the time budget ran out
+  kCancelled = 8,           // the cancel token was set
   kRefinementDiverged = 9,  // Refine(): the pose moved farther from the guess than allowed
 };
 // "none", "invalid_input", "too_few_points", "no_hypothesis", "no_overlap", "ambiguous",
@@ -65,10 +65,10 @@ using ProgressCallback = std::function<void(std::string_view stage, double fract
 
 // Per-call limits. Zero values take the AlignerParams defaults.
 struct RunOptions {
-  int threads = 0;                  // thread budget of this call; 0 = AlignerParams::threads
-  double time_budget_seconds = 0;   // wall clock for this call, s; 0 = AlignerParams's
+  int threads = 0;                      // thread budget of this call; 0 = AlignerParams::threads
+  double time_budget_seconds = 0;       // wall clock for this call, s; 0 = AlignerParams's
   const CancelToken* cancel = nullptr;  // not owned; may be null
-  ProgressCallback progress;        // may be empty
+  ProgressCallback progress;            // may be empty
 };
 
 // Where to search when something is known about the pose. Without a prior, Align() searches
@@ -122,8 +122,8 @@ struct AlignResult {
   double verification_score = 0.0;  // occupancy verification of the returned pose
   double runner_up_score = 0.0;     // best distinct passing pose's score; 0 when none
   AlignReason reason_code = AlignReason::kNone;
-  std::string reason;  // empty on success; a readable sentence otherwise
-  std::string method;  // the pipeline that ran
+  std::string reason;                    // empty on success; a readable sentence otherwise
+  std::string method;                    // the pipeline that ran
   std::map<std::string, double> scores;  // every score by name (documented per pipeline)
   std::vector<std::pair<std::string, double>> stage_seconds;  // in the order the stages ran
   double total_seconds = 0.0;
