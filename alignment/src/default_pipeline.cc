@@ -192,12 +192,7 @@ AlignResult RunDefaultPipeline(const YawMap& scene, const YawMap& model,
   AlignResult result;
   result.method = "default";
   const DefaultPair pair(scene, model, params, context);
-  if (StageOutcome refusal = RunStages(pair, prior, &result)) {
-    ApplyRefusal(std::move(*refusal), &result);
-    return result;
-  }
-  result.success = true;
-  context.Report("done", 1.0);
+  FinishRun(RunStages(pair, prior, &result), context, &result);
   return result;
 }
 

@@ -62,12 +62,7 @@ AlignResult RefineDefault(const YawMap& scene, const YawMap& model,
   const DefaultPair pair(scene, model, params, context);
   StageOutcome refusal = CheckPointCounts(scene, model, &result);
   if (!refusal) refusal = RefineFromGuess(pair, T_guess_scene_model, &result);
-  if (refusal) {
-    ApplyRefusal(std::move(*refusal), &result);
-    return result;
-  }
-  result.success = true;
-  context.Report("done", 1.0);
+  FinishRun(std::move(refusal), context, &result);
   return result;
 }
 

@@ -56,4 +56,13 @@ void ApplyRefusal(Refusal refusal, AlignResult* result) {
   result->reason = std::move(refusal.message);
 }
 
+void FinishRun(StageOutcome outcome, const PipelineContext& context, AlignResult* result) {
+  if (outcome) {
+    ApplyRefusal(std::move(*outcome), result);
+    return;
+  }
+  result->success = true;
+  context.Report("done", 1.0);
+}
+
 }  // namespace atlas::alignment

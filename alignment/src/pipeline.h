@@ -74,6 +74,10 @@ class PipelineContext {
 // Moves a refusal into the result (success false, reason code and message).
 void ApplyRefusal(Refusal refusal, AlignResult* result);
 
+// Ends a pipeline run: a refusal goes into the result, otherwise the run succeeded and "done" is
+// reported.
+void FinishRun(StageOutcome outcome, const PipelineContext& context, AlignResult* result);
+
 // Records the wall time of one stage into AlignResult::stage_seconds when it ends.
 class StageTimer {
  public:

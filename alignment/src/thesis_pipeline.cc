@@ -440,12 +440,7 @@ AlignResult RunThesisPipeline(std::string_view method, const ThesisMap& scene,
   StageOutcome refusal = spec ? RunStages(*spec, scene, model, params, context, &result)
                               : Refusal{AlignReason::kInvalidInput,
                                         "unknown thesis method '" + std::string(method) + "'"};
-  if (refusal) {
-    ApplyRefusal(std::move(*refusal), &result);
-  } else {
-    result.success = true;
-    context.Report("done", 1.0);
-  }
+  FinishRun(std::move(refusal), context, &result);
   result.total_seconds = Seconds(start);
   return result;
 }
