@@ -29,3 +29,20 @@ max_watchers: 256
 log_level: "info"
 # On SIGINT/SIGTERM: seconds running jobs get to finish before they are re-queued.
 shutdown_grace_seconds: 10
+
+# Who may call what. off is allowed only on a loopback listen address (127.0.0.1, ::1,
+# localhost) and is the default there; on any other address atlasd refuses to start unless
+# auth is on and tls is set.
+auth: off
+# Accepted bearer tokens: only their SHA-256 is kept here. `atlasctl token new --robot ID`
+# (or --role admin) prints a fresh token and its line for this list. A robot token may upload,
+# re-version and delete its robot's submaps and read everything; an admin token may do all.
+tokens: []
+#  - {name: "robot-1", role: robot, robot_id: "robot-1", sha256: <64 hex digits>}
+#  - {name: "admin", role: admin, sha256: <64 hex digits>}
+# TLS of the listen port, PEM files. With client_ca_file, clients must also show a
+# certificate signed by that CA (mutual TLS).
+tls: {}
+#  cert_file: /etc/octoatlas/server.crt
+#  key_file: /etc/octoatlas/server.key
+#  client_ca_file: /etc/octoatlas/client-ca.crt

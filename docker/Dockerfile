@@ -1,13 +1,17 @@
 # Multi-stage image for atlasd and atlasctl. Not built by CI (no Docker engine runs there).
 #   docker build -f docker/Dockerfile -t octoatlas .
-#   docker run -p 50051:50051 -v atlas-data:/var/lib/octoatlas octoatlas
+#   docker run -p 50051:50051 -v atlas-data:/var/lib/octoatlas \
+#     -v /path/to/etc:/etc/octoatlas:ro octoatlas
+# Listening beyond loopback, atlasd starts only with auth: on, tokens and tls in its config, so
+# mount a folder holding atlasd.yaml with those keys and the PEM files it names (README,
+# "Security"); the example config baked in below makes the container refuse to start.
 FROM debian:12 AS build
 RUN apt-get update && DEBIAN_FRONTEND=noninteractive apt-get install -y --no-install-recommends \
       build-essential cmake pkg-config ca-certificates \
       liboctomap-dev libpcl-dev libeigen3-dev libboost-dev \
       libgrpc++-dev protobuf-compiler-grpc libprotobuf-dev protobuf-compiler \
       libsqlite3-dev libgraphviz-dev libcli11-dev libspdlog-dev nlohmann-json3-dev \
-      libyaml-cpp-dev zlib1g-dev \
+      libyaml-cpp-dev zlib1g-dev libssl-dev \
     && rm -rf /var/lib/apt/lists/*
 WORKDIR /src
 COPY . .
@@ -18,7 +22,7 @@ FROM debian:12-slim AS runtime
 # Runtime libraries only (the -dev packages stay in the build stage).
 RUN apt-get update && DEBIAN_FRONTEND=noninteractive apt-get install -y --no-install-recommends \
       liboctomap1.9 libgrpc++1.51 libprotobuf32 libsqlite3-0 libgvc6 libspdlog1.10 \
-      libyaml-cpp0.7 zlib1g \
+      libyaml-cpp0.7 zlib1g libssl3 \
       libpcl-common1.13 libpcl-features1.13 libpcl-filters1.13 libpcl-kdtree1.13 \
       libpcl-keypoints1.13 libpcl-registration1.13 libpcl-sample-consensus1.13 \
       libpcl-search1.13 libpcl-segmentation1.13 libgomp1 \

@@ -4,6 +4,9 @@ include(GoogleTest)
 # Real fixtures (test/data) and the binaries under test are passed to tests by definitions.
 set(ATLAS_TEST_DATA_DIR ${CMAKE_CURRENT_SOURCE_DIR}/data)
 
+# Writes a throw-away CA and certificates signed by it (server, client) for the TLS tests.
+set(ATLAS_MAKE_TEST_CERTS ${CMAKE_CURRENT_SOURCE_DIR}/make_test_certs.sh)
+
 # atlas_add_test(name SOURCES ... LIBS ... [TIMEOUT s] [LABELS ...]): one GoogleTest executable,
 # registered with CTest (LABELS lets `ctest -L` / `-LE` pick or skip, e.g. "long").
 function(atlas_add_test name)

@@ -5,9 +5,12 @@
 #include <grpcpp/security/credentials.h>
 #include <grpcpp/support/byte_buffer.h>
 #include <grpcpp/support/channel_arguments.h>
+#include <grpcpp/support/client_interceptor.h>
 
 #include <chrono>
+#include <memory>
 #include <utility>
+#include <vector>
 
 namespace atlas::client {
 namespace {
@@ -76,10 +79,55 @@ absl::StatusOr<HealthState> DecodeHealthCheckResponse(const std::string& in) {
   return static_cast<HealthState>(status);
 }
 
+// Adds the bearer token to the initial metadata of every call on the channel, so that no RPC
+// method can forget it.
+class BearerTokenInterceptor final : public grpc::experimental::Interceptor {
+ public:
+  explicit BearerTokenInterceptor(std::string header) : header_(std::move(header)) {}
+  void Intercept(grpc::experimental::InterceptorBatchMethods* methods) override {
+    if (methods->QueryInterceptionHookPoint(
+            grpc::experimental::InterceptionHookPoints::PRE_SEND_INITIAL_METADATA)) {
+      methods->GetSendInitialMetadata()->emplace("authorization", header_);
+    }
+    methods->Proceed();
+  }
+
+ private:
+  const std::string header_;
+};
+
+class BearerTokenFactory final : public grpc::experimental::ClientInterceptorFactoryInterface {
+ public:
+  explicit BearerTokenFactory(const std::string& token) : header_("Bearer " + token) {}
+  grpc::experimental::Interceptor* CreateClientInterceptor(
+      grpc::experimental::ClientRpcInfo* /*info*/) override {
+    return new BearerTokenInterceptor(header_);
+  }
+
+ private:
+  const std::string header_;
+};
+
+std::shared_ptr<grpc::ChannelCredentials> ChannelCredentials(const AtlasClientParams& params) {
+  if (!params.tls && params.tls_ca_pem.empty() && params.tls_cert_pem.empty()) {
+    return grpc::InsecureChannelCredentials();
+  }
+  grpc::SslCredentialsOptions options;
+  options.pem_root_certs = params.tls_ca_pem;
+  options.pem_cert_chain = params.tls_cert_pem;
+  options.pem_private_key = params.tls_key_pem;
+  return grpc::SslCredentials(options);
+}
+
 std::shared_ptr<grpc::Channel> MakeChannel(const AtlasClientParams& params) {
   grpc::ChannelArguments args;
   args.SetMaxReceiveMessageSize(params.max_receive_message_bytes);
-  return grpc::CreateCustomChannel(params.target, grpc::InsecureChannelCredentials(), args);
+  std::vector<std::unique_ptr<grpc::experimental::ClientInterceptorFactoryInterface>> interceptors;
+  if (!params.token.empty()) {
+    interceptors.push_back(std::make_unique<BearerTokenFactory>(params.token));
+  }
+  return grpc::experimental::CreateCustomChannelWithInterceptors(
+      params.target, ChannelCredentials(params), args, std::move(interceptors));
 }
 
 }  // namespace

@@ -25,12 +25,7 @@ int main(int argc, char** argv) {
   app.require_subcommand(1);
   GlobalOptions globals;
   CommandOutcome outcome;
-  app.add_option("--server", globals.server, "atlasd address HOST:PORT")
-      ->envname("ATLAS_SERVER")
-      ->capture_default_str();
-  app.add_option("--rpc-timeout", globals.rpc_timeout_seconds, "Deadline of each call, seconds")
-      ->check(CLI::PositiveNumber)
-      ->capture_default_str();
+  AddGlobalOptions(app, globals);
 
   AddUploadCommand(app, globals, outcome);
   AddListCommand(app, globals, outcome);
@@ -42,6 +37,7 @@ int main(int argc, char** argv) {
   AddStatusCommand(app, globals, outcome);
   AddAlignCommand(app, globals, outcome);
   AddMergeCommand(app, globals, outcome);
+  AddTokenCommand(app, outcome);
 
   try {
     app.parse(argc, argv);

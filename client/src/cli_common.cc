@@ -36,10 +36,53 @@ int ReportUsage(std::string_view command, std::string_view message) {
   return kExitUsage;
 }
 
+namespace {
+
+// An option naming a PEM file whose contents land in `pem` as soon as it is parsed.
+CLI::Option* AddPemFileOption(CLI::App& app, const std::string& name, std::string& pem,
+                              const std::string& description) {
+  return app.add_option_function<std::string>(
+      name,
+      [name, &pem](const std::string& path) {
+        auto bytes = ReadFileBytes(path);
+        if (!bytes.ok()) throw CLI::ValidationError(name, std::string(bytes.status().message()));
+        pem = std::move(*bytes);
+      },
+      description);
+}
+
+}  // namespace
+
+void AddGlobalOptions(CLI::App& app, GlobalOptions& globals) {
+  app.add_option("--server", globals.server, "atlasd address HOST:PORT")
+      ->envname("ATLAS_SERVER")
+      ->capture_default_str();
+  app.add_option("--rpc-timeout", globals.rpc_timeout_seconds, "Deadline of each call, seconds")
+      ->check(CLI::PositiveNumber)
+      ->capture_default_str();
+  app.add_option("--token", globals.token, "Bearer token sent with every call (atlasd auth: on)")
+      ->envname("ATLAS_TOKEN");
+  app.add_flag("--tls", globals.tls, "Use TLS, verifying atlasd by the system's CAs");
+  AddPemFileOption(app, "--tls-ca", globals.tls_ca_pem,
+                   "Use TLS, verifying atlasd by the CA certificates (PEM) in FILE")
+      ->envname("ATLAS_TLS_CA");
+  CLI::Option* cert = AddPemFileOption(app, "--tls-cert", globals.tls_cert_pem,
+                                       "Client certificate (PEM) for atlasd that require one");
+  CLI::Option* key =
+      AddPemFileOption(app, "--tls-key", globals.tls_key_pem, "Private key (PEM) of --tls-cert");
+  cert->needs(key);
+  key->needs(cert);
+}
+
 std::unique_ptr<AtlasClient> MakeClient(const GlobalOptions& globals) {
   AtlasClientParams params;
   params.target = globals.server;
   params.rpc_timeout_seconds = globals.rpc_timeout_seconds;
+  params.token = globals.token;
+  params.tls = globals.tls;
+  params.tls_ca_pem = globals.tls_ca_pem;
+  params.tls_cert_pem = globals.tls_cert_pem;
+  params.tls_key_pem = globals.tls_key_pem;
   return std::make_unique<AtlasClient>(params);
 }
 

@@ -1,5 +1,5 @@
-// Shared pieces of the atlasctl subcommands: global options, exit codes, the one-line error
-// report, and file I/O (only client/ touches files).
+// Shared pieces of the atlasctl subcommands: global options (server, token, TLS), exit codes,
+// the one-line error report, and file I/O (only client/ touches files).
 //
 // Thread safety: free functions; GlobalOptions is a value type.
 #pragma once
@@ -24,7 +24,16 @@ constexpr int kExitUsage = 2;  // bad arguments
 struct GlobalOptions {
   std::string server = "127.0.0.1:50051";  // HOST:PORT; --server, else env ATLAS_SERVER
   double rpc_timeout_seconds = 600.0;      // per call, seconds
+  std::string token;                       // bearer token; --token, else env ATLAS_TOKEN
+  bool tls = false;                        // --tls: TLS verified by the system's CAs
+  std::string tls_ca_pem;                  // contents of --tls-ca FILE (env ATLAS_TLS_CA)
+  std::string tls_cert_pem;                // contents of --tls-cert FILE (mTLS)
+  std::string tls_key_pem;                 // contents of --tls-key FILE (mTLS)
 };
+
+// --server, --rpc-timeout, --token and the --tls options on the top-level app. The TLS files
+// are read while parsing: one that cannot be read is a usage error naming it.
+void AddGlobalOptions(CLI::App& app, GlobalOptions& globals);
 
 // The outcome of a subcommand's callback, read by main after parsing.
 struct CommandOutcome {
@@ -61,5 +70,6 @@ void AddJobsCommand(CLI::App& app, const GlobalOptions& globals, CommandOutcome&
 void AddStatusCommand(CLI::App& app, const GlobalOptions& globals, CommandOutcome& outcome);
 void AddAlignCommand(CLI::App& app, const GlobalOptions& globals, CommandOutcome& outcome);
 void AddMergeCommand(CLI::App& app, const GlobalOptions& globals, CommandOutcome& outcome);
+void AddTokenCommand(CLI::App& app, CommandOutcome& outcome);
 
 }  // namespace atlas::client

@@ -11,6 +11,21 @@
 #include "absl/strings/str_cat.h"
 
 namespace atlas::server {
+namespace {
+
+// TLS when configured, with client certificates required when a client CA is given.
+std::shared_ptr<grpc::ServerCredentials> ListeningCredentials(const TlsConfig& tls) {
+  if (!tls.enabled()) return grpc::InsecureServerCredentials();
+  grpc::SslServerCredentialsOptions options(
+      tls.requires_client_certificates()
+          ? GRPC_SSL_REQUEST_AND_REQUIRE_CLIENT_CERTIFICATE_AND_VERIFY
+          : GRPC_SSL_DONT_REQUEST_CLIENT_CERTIFICATE);
+  options.pem_key_cert_pairs.push_back({tls.key_pem, tls.cert_pem});
+  options.pem_root_certs = tls.client_ca_pem;
+  return grpc::SslServerCredentials(options);
+}
+
+}  // namespace
 
 absl::StatusOr<std::unique_ptr<AtlasServer>> AtlasServer::Start(
     const ServerConfig& config, std::shared_ptr<spdlog::logger> logger) {
@@ -24,6 +39,9 @@ absl::StatusOr<std::unique_ptr<AtlasServer>> AtlasServer::Start(
   std::unique_ptr<AtlasServer> server(new AtlasServer());
   server->config_ = config;
   server->logger_ = logger;
+  if (auto status = LoadTlsFiles(&server->config_.tls); !status.ok()) return status;
+  server->access_ =
+      std::make_unique<AccessPolicy>(AccessPolicy::Params{config.auth, config.tokens});
 
   auto lock = DbLock::Acquire(config.db);
   if (!lock.ok()) return lock.status();
@@ -51,27 +69,33 @@ absl::StatusOr<std::unique_ptr<AtlasServer>> AtlasServer::Start(
   AtlasServiceImpl::Params service_params;
   service_params.max_concurrent_uploads = static_cast<int>(config.max_concurrent_uploads);
   service_params.max_watchers = static_cast<int>(config.max_watchers);
-  server->service_ =
-      std::make_unique<AtlasServiceImpl>(*server->coordinator_, logger, now_ms, service_params);
+  server->service_ = std::make_unique<AtlasServiceImpl>(*server->coordinator_, *server->access_,
+                                                        logger, now_ms, service_params);
 
   grpc::EnableDefaultHealthCheckService(true);
   grpc::ServerBuilder builder;
   int selected_port = 0;
-  builder.AddListeningPort(config.listen, grpc::InsecureServerCredentials(), &selected_port);
+  builder.AddListeningPort(config.listen, ListeningCredentials(server->config_.tls),
+                           &selected_port);
   builder.RegisterService(server->service_.get());
   // Octrees travel in 1 MiB chunks; leave room for clients that send bigger ones.
   builder.SetMaxReceiveMessageSize(16 << 20);
   server->server_ = builder.BuildAndStart();
   if (!server->server_ || selected_port == 0) {
     server->coordinator_->Shutdown(std::chrono::milliseconds(0));
-    return absl::UnavailableError(absl::StrCat("cannot listen on ", config.listen));
+    return absl::UnavailableError(absl::StrCat(
+        "cannot listen on ", config.listen,
+        config.tls.enabled() ? " (is tls.cert_file a PEM certificate for tls.key_file?)" : ""));
   }
   if (auto* health = server->server_->GetHealthCheckService()) health->SetServingStatus(true);
   server->port_ = selected_port;
   server->address_ = absl::StrCat(host_port->host, ":", selected_port);
-  logger->info("event=started listen={} db={} workers={} queue_capacity={} cache_bytes={}",
-               server->address_, config.db, params.workers, params.queue_capacity,
-               params.cache_bytes);
+  logger->info(
+      "event=started listen={} db={} workers={} queue_capacity={} cache_bytes={} auth={} "
+      "tokens={} tls={} client_certificates={}",
+      server->address_, config.db, params.workers, params.queue_capacity, params.cache_bytes,
+      config.auth ? "on" : "off", config.tokens.size(), config.tls.enabled() ? "on" : "off",
+      config.tls.requires_client_certificates() ? "required" : "no");
   return server;
 }
 

@@ -32,17 +32,37 @@ alignment::StopCheck CallStop(const grpc::ServerContext& context) {
 
 }  // namespace
 
-AtlasServiceImpl::AtlasServiceImpl(Coordinator& coordinator, std::shared_ptr<spdlog::logger> logger,
-                                   int64_t started_unix_ms, const Params& params)
+AtlasServiceImpl::AtlasServiceImpl(Coordinator& coordinator, const AccessPolicy& access,
+                                   std::shared_ptr<spdlog::logger> logger, int64_t started_unix_ms,
+                                   const Params& params)
     : coordinator_(coordinator),
+      access_(access),
       logger_(std::move(logger)),
       started_unix_ms_(started_unix_ms),
       uploads_(params.max_concurrent_uploads),
       watchers_(params.max_watchers) {}
 
+absl::StatusOr<Caller> AtlasServiceImpl::Admit(const grpc::ServerContextBase& context,
+                                               std::string_view method) const {
+  std::optional<std::string_view> authorization;
+  const auto& metadata = context.client_metadata();
+  if (const auto found = metadata.find("authorization"); found != metadata.end()) {
+    authorization = std::string_view(found->second.data(), found->second.size());
+  }
+  auto caller = access_.Admit(method, authorization);
+  if (!caller.ok()) {
+    logger_->warn("event=access_refused method={} peer={} code={} error=\"{}\"", method,
+                  context.peer(), absl::StatusCodeToString(caller.status().code()),
+                  common::Printable(std::string(caller.status().message())));
+  }
+  return caller;
+}
+
 grpc::Status AtlasServiceImpl::UploadSubmap(grpc::ServerContext* context,
                                             grpc::ServerReader<v1::UploadSubmapRequest>* reader,
                                             v1::UploadSubmapResponse* response) {
+  auto caller = Admit(*context, "UploadSubmap");
+  if (!caller.ok()) return ToGrpcStatus(caller.status());
   // Each open upload holds a server thread and its bytes: their number is capped.
   if (!uploads_.TryTake()) {
     return ToGrpcStatus(absl::ResourceExhaustedError(
@@ -55,6 +75,9 @@ grpc::Status AtlasServiceImpl::UploadSubmap(grpc::ServerContext* context,
   if (!reader->Read(&message)) return Invalid("upload stream is empty: send the header first");
   if (!message.has_header()) return Invalid("the first upload message must be the header");
   const v1::UploadHeader header = message.header();
+  if (auto owner = CheckOwner(*caller, header.robot_id()); !owner.ok()) {
+    return ToGrpcStatus(owner);
+  }
   if (auto size = coordinator_.CheckUploadSize(header.total_bytes()); !size.ok()) {
     return ToGrpcStatus(size);
   }
@@ -99,19 +122,23 @@ grpc::Status AtlasServiceImpl::UploadSubmap(grpc::ServerContext* context,
   return grpc::Status::OK;
 }
 
-grpc::Status AtlasServiceImpl::DeleteSubmap(grpc::ServerContext* /*context*/,
+grpc::Status AtlasServiceImpl::DeleteSubmap(grpc::ServerContext* context,
                                             const v1::DeleteSubmapRequest* request,
                                             v1::DeleteSubmapResponse* response) {
-  auto deleted = coordinator_.Delete(request->submap_id());
+  auto caller = Admit(*context, "DeleteSubmap");
+  if (!caller.ok()) return ToGrpcStatus(caller.status());
+  auto deleted = coordinator_.Delete(request->submap_id(), ConfinedRobot(*caller));
   if (!deleted.ok()) return ToGrpcStatus(deleted.status());
   response->set_deleted_versions(deleted->versions);
   response->set_deleted_edges(deleted->edges);
   return grpc::Status::OK;
 }
 
-grpc::Status AtlasServiceImpl::ListSubmaps(grpc::ServerContext* /*context*/,
+grpc::Status AtlasServiceImpl::ListSubmaps(grpc::ServerContext* context,
                                            const v1::ListSubmapsRequest* request,
                                            v1::ListSubmapsResponse* response) {
+  auto caller = Admit(*context, "ListSubmaps");
+  if (!caller.ok()) return ToGrpcStatus(caller.status());
   if (auto status = CheckOptionalId(request->robot_id(), "robot_id"); !status.ok()) {
     return ToGrpcStatus(status);
   }
@@ -127,6 +154,8 @@ grpc::Status AtlasServiceImpl::ListSubmaps(grpc::ServerContext* /*context*/,
 grpc::Status AtlasServiceImpl::GetSubmap(grpc::ServerContext* context,
                                          const v1::GetSubmapRequest* request,
                                          grpc::ServerWriter<v1::GetSubmapResponse>* writer) {
+  auto caller = Admit(*context, "GetSubmap");
+  if (!caller.ok()) return ToGrpcStatus(caller.status());
   auto stored = coordinator_.GetSubmap(request->submap_id(), request->version());
   if (!stored.ok()) return ToGrpcStatus(stored.status());
   std::string component_id;
@@ -149,6 +178,8 @@ grpc::Status AtlasServiceImpl::GetSubmap(grpc::ServerContext* context,
 grpc::Status AtlasServiceImpl::QueryRegion(grpc::ServerContext* context,
                                            const v1::QueryRegionRequest* request,
                                            grpc::ServerWriter<v1::QueryRegionResponse>* writer) {
+  auto caller = Admit(*context, "QueryRegion");
+  if (!caller.ok()) return ToGrpcStatus(caller.status());
   if (!request->has_box()) return Invalid("box is required");
   auto box = BoxFromProto(request->box(), "box");
   if (!box.ok()) return ToGrpcStatus(box.status());
@@ -194,9 +225,11 @@ grpc::Status AtlasServiceImpl::QueryRegion(grpc::ServerContext* context,
   return grpc::Status::OK;
 }
 
-grpc::Status AtlasServiceImpl::GetGraph(grpc::ServerContext* /*context*/,
+grpc::Status AtlasServiceImpl::GetGraph(grpc::ServerContext* context,
                                         const v1::GetGraphRequest* /*request*/,
                                         v1::GetGraphResponse* response) {
+  auto caller = Admit(*context, "GetGraph");
+  if (!caller.ok()) return ToGrpcStatus(caller.status());
   auto graph = coordinator_.Graph();
   if (!graph.ok()) return ToGrpcStatus(graph.status());
   for (const auto& node : graph->nodes) {
@@ -218,17 +251,21 @@ grpc::Status AtlasServiceImpl::GetGraph(grpc::ServerContext* /*context*/,
   return grpc::Status::OK;
 }
 
-grpc::Status AtlasServiceImpl::GetJob(grpc::ServerContext* /*context*/,
+grpc::Status AtlasServiceImpl::GetJob(grpc::ServerContext* context,
                                       const v1::GetJobRequest* request, v1::Job* response) {
+  auto caller = Admit(*context, "GetJob");
+  if (!caller.ok()) return ToGrpcStatus(caller.status());
   auto job = coordinator_.GetJob(request->job_id());
   if (!job.ok()) return ToGrpcStatus(job.status());
   *response = JobToProto(*job);
   return grpc::Status::OK;
 }
 
-grpc::Status AtlasServiceImpl::ListJobs(grpc::ServerContext* /*context*/,
+grpc::Status AtlasServiceImpl::ListJobs(grpc::ServerContext* context,
                                         const v1::ListJobsRequest* request,
                                         v1::ListJobsResponse* response) {
+  auto caller = Admit(*context, "ListJobs");
+  if (!caller.ok()) return ToGrpcStatus(caller.status());
   auto jobs = coordinator_.ListJobs(request->active_only());
   if (!jobs.ok()) return ToGrpcStatus(jobs.status());
   for (const auto& job : *jobs) *response->add_jobs() = JobToProto(job);
@@ -236,13 +273,17 @@ grpc::Status AtlasServiceImpl::ListJobs(grpc::ServerContext* /*context*/,
 }
 
 grpc::ServerWriteReactor<v1::Job>* AtlasServiceImpl::WatchJobs(
-    grpc::CallbackServerContext* /*context*/, const v1::WatchJobsRequest* request) {
+    grpc::CallbackServerContext* context, const v1::WatchJobsRequest* request) {
+  auto caller = Admit(*context, "WatchJobs");
+  if (!caller.ok()) return JobWatch::Refuse(ToGrpcStatus(caller.status()));
   return JobWatch::Start(coordinator_, watchers_, request->job_id());
 }
 
-grpc::Status AtlasServiceImpl::GetStatus(grpc::ServerContext* /*context*/,
+grpc::Status AtlasServiceImpl::GetStatus(grpc::ServerContext* context,
                                          const v1::GetStatusRequest* /*request*/,
                                          v1::GetStatusResponse* response) {
+  auto caller = Admit(*context, "GetStatus");
+  if (!caller.ok()) return ToGrpcStatus(caller.status());
   auto status = coordinator_.Status();
   if (!status.ok()) return ToGrpcStatus(status.status());
   response->set_version(ATLAS_VERSION);

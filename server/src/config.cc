@@ -4,6 +4,7 @@
 
 #include <CLI/CLI.hpp>
 #include <cmath>
+#include <cstdio>
 #include <fstream>
 #include <limits>
 #include <map>
@@ -60,6 +61,105 @@ const std::map<std::string, uint64_t ServerConfig::*>& CountKeys() {
   return keys;
 }
 
+// A mapping of string fields, each stored through `fields`; an unknown field is refused.
+absl::Status ParseStringFields(const YAML::Node& node, const std::string& key,
+                               const std::map<std::string, std::string*>& fields) {
+  if (!node.IsMap()) return BadKey(key, "expected a mapping");
+  for (const auto& entry : node) {
+    const std::string field = entry.first.Scalar();
+    const auto target = fields.find(field);
+    if (target == fields.end()) {
+      std::string known;
+      for (const auto& [name, unused] : fields) known += (known.empty() ? "" : ", ") + name;
+      return BadKey(key, absl::StrCat("unknown field '", field, "' (known: ", known, ")"));
+    }
+    auto text = ScalarAs<std::string>(entry.second, absl::StrCat(key, ".", field), "a string");
+    if (!text.ok()) return text.status();
+    *target->second = *text;
+  }
+  return absl::OkStatus();
+}
+
+absl::StatusOr<std::vector<TokenEntry>> ParseTokens(const YAML::Node& node) {
+  std::vector<TokenEntry> tokens;
+  if (node.IsNull()) return tokens;
+  if (!node.IsSequence()) return BadKey("tokens", "expected a list of {name, role, sha256, ...}");
+  for (size_t i = 0; i < node.size(); ++i) {
+    const std::string key = absl::StrCat("tokens[", i, "]");
+    TokenEntry token;
+    std::string role = "robot";
+    if (auto status = ParseStringFields(node[i], key,
+                                        {{"name", &token.name},
+                                         {"role", &role},
+                                         {"robot_id", &token.robot_id},
+                                         {"sha256", &token.sha256_hex}});
+        !status.ok()) {
+      return status;
+    }
+    const std::optional<Role> parsed_role = RoleFromName(role);
+    if (!parsed_role) {
+      return BadKey(key + ".role", absl::StrCat("'", role, "' is not robot or admin"));
+    }
+    token.role = *parsed_role;
+    tokens.push_back(std::move(token));
+  }
+  return tokens;
+}
+
+absl::StatusOr<TlsConfig> ParseTls(const YAML::Node& node) {
+  TlsConfig tls;
+  if (node.IsNull()) return tls;
+  if (auto status = ParseStringFields(node, "tls",
+                                      {{"cert_file", &tls.cert_file},
+                                       {"key_file", &tls.key_file},
+                                       {"client_ca_file", &tls.client_ca_file}});
+      !status.ok()) {
+    return status;
+  }
+  return tls;
+}
+
+// Who may connect: beyond loopback only authenticated callers over TLS.
+absl::Status ValidateSecurity(const ServerConfig& config, const std::string& host) {
+  if (auto status = ValidateTokens(config.tokens); !status.ok()) return status;
+  if (config.auth && config.tokens.empty()) {
+    return BadKey("tokens", "auth is on but no token is configured (atlasctl token new makes one)");
+  }
+  const TlsConfig& tls = config.tls;
+  if (tls.cert_file.empty() != tls.key_file.empty()) {
+    return BadKey("tls", "cert_file and key_file go together");
+  }
+  if (tls.requires_client_certificates() && !tls.enabled()) {
+    return BadKey("tls.client_ca_file", "client certificates need the server's cert_file too");
+  }
+  if (IsLoopbackHost(host)) return absl::OkStatus();
+  if (!config.auth) {
+    return BadKey("auth", absl::StrCat("listen address ", config.listen,
+                                       " is not loopback, and with auth off anyone who reaches "
+                                       "it could change the atlas; set auth: on with tokens "
+                                       "(and tls), or listen on 127.0.0.1"));
+  }
+  if (!tls.enabled()) {
+    return BadKey("tls", absl::StrCat("listen address ", config.listen,
+                                      " is not loopback, and without TLS tokens and maps would "
+                                      "cross the network in clear; set tls.cert_file and "
+                                      "tls.key_file, or listen on 127.0.0.1"));
+  }
+  return absl::OkStatus();
+}
+
+absl::Status ReadPemFile(const std::string& key, const std::string& path, std::string* pem) {
+  if (path.empty() || !pem->empty()) return absl::OkStatus();
+  std::ifstream in(path, std::ios::binary);
+  std::stringstream text;
+  text << in.rdbuf();
+  if (!in || text.str().empty()) {
+    return absl::NotFoundError(absl::StrCat("config key '", key, "': cannot read ", path));
+  }
+  *pem = text.str();
+  return absl::OkStatus();
+}
+
 const std::set<std::string>& LogLevels() {
   static const std::set<std::string> levels = {"trace", "debug",    "info", "warn",
                                                "error", "critical", "off"};
@@ -101,6 +201,18 @@ absl::StatusOr<ServerConfig> ParseConfigYaml(const std::string& yaml_text,
       auto number = NonNegativeInteger(value, key);
       if (!number.ok()) return number.status();
       config.*(count->second) = *number;
+    } else if (key == "auth") {
+      auto on = ScalarAs<bool>(value, key, "on or off");
+      if (!on.ok()) return on.status();
+      config.auth = *on;
+    } else if (key == "tokens") {
+      auto tokens = ParseTokens(value);
+      if (!tokens.ok()) return tokens.status();
+      config.tokens = std::move(*tokens);
+    } else if (key == "tls") {
+      auto tls = ParseTls(value);
+      if (!tls.ok()) return tls.status();
+      config.tls = std::move(*tls);
     } else if (key == "shutdown_grace_seconds") {
       auto seconds = ScalarAs<double>(value, key, "a number of seconds");
       if (!seconds.ok()) return seconds.status();
@@ -109,7 +221,8 @@ absl::StatusOr<ServerConfig> ParseConfigYaml(const std::string& yaml_text,
       return BadKey(key,
                     "unknown key (known: listen, db, workers, queue_capacity, "
                     "max_upload_bytes, cache_bytes, region_max_voxels, region_max_reply_bytes, "
-                    "max_concurrent_uploads, max_watchers, log_level, shutdown_grace_seconds)");
+                    "max_concurrent_uploads, max_watchers, log_level, shutdown_grace_seconds, "
+                    "auth, tokens, tls)");
     }
   }
   return config;
@@ -144,10 +257,35 @@ absl::StatusOr<HostPort> ParseHostPort(const std::string& address) {
   return result;
 }
 
-absl::Status ValidateConfig(const ServerConfig& config) {
-  if (auto host_port = ParseHostPort(config.listen); !host_port.ok()) {
-    return BadKey("listen", std::string(host_port.status().message()));
+bool IsLoopbackHost(const std::string& host) {
+  if (host == "localhost" || host == "[::1]") return true;
+  // 127.0.0.0/8 written as a dotted quad.
+  int parts[4];
+  char tail = 0;
+  if (std::sscanf(host.c_str(), "%d.%d.%d.%d%c", &parts[0], &parts[1], &parts[2], &parts[3],
+                  &tail) != 4) {
+    return false;
   }
+  for (int part : parts) {
+    if (part < 0 || part > 255) return false;
+  }
+  return parts[0] == 127;
+}
+
+absl::Status LoadTlsFiles(TlsConfig* tls) {
+  if (auto status = ReadPemFile("tls.cert_file", tls->cert_file, &tls->cert_pem); !status.ok()) {
+    return status;
+  }
+  if (auto status = ReadPemFile("tls.key_file", tls->key_file, &tls->key_pem); !status.ok()) {
+    return status;
+  }
+  return ReadPemFile("tls.client_ca_file", tls->client_ca_file, &tls->client_ca_pem);
+}
+
+absl::Status ValidateConfig(const ServerConfig& config) {
+  auto host_port = ParseHostPort(config.listen);
+  if (!host_port.ok()) return BadKey("listen", std::string(host_port.status().message()));
+  if (auto status = ValidateSecurity(config, host_port->host); !status.ok()) return status;
   if (config.db.empty()) return BadKey("db", "must not be empty");
   if (config.workers < 0) return BadKey("workers", "must be >= 0 (0 = number of cores)");
   if (config.workers > 1024) return BadKey("workers", "must be <= 1024");

@@ -150,7 +150,8 @@ absl::StatusOr<storage::AtlasDb::Inserted> Coordinator::Upload(storage::SubmapRe
   return inserted;
 }
 
-absl::StatusOr<storage::AtlasDb::Deleted> Coordinator::Delete(const std::string& submap_id) {
+absl::StatusOr<storage::AtlasDb::Deleted> Coordinator::Delete(const std::string& submap_id,
+                                                              std::string_view only_robot_id) {
   if (auto status = CheckId(submap_id, "submap_id"); !status.ok()) return status;
   auto deleted = db_.With([&](storage::AtlasDb& db) -> absl::StatusOr<storage::AtlasDb::Deleted> {
     auto submaps = db.ListLatestSubmaps();
@@ -159,6 +160,12 @@ absl::StatusOr<storage::AtlasDb::Deleted> Coordinator::Delete(const std::string&
     std::string successor;
     for (size_t i = 0; i < submaps->size(); ++i) {
       if ((*submaps)[i].submap_id != submap_id) continue;
+      if (!only_robot_id.empty() && (*submaps)[i].robot_id != only_robot_id) {
+        return absl::PermissionDeniedError(absl::StrCat(
+            "submap '", submap_id, "' belongs to robot '",
+            common::Printable((*submaps)[i].robot_id), "'; this caller may delete only robot '",
+            std::string(only_robot_id), "''s"));
+      }
       for (size_t j = i + 1; j < submaps->size(); ++j) {
         if ((*submaps)[j].robot_id == (*submaps)[i].robot_id &&
             (*submaps)[j].hint_kind == storage::PoseHintKind::kOdometry) {

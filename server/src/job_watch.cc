@@ -5,6 +5,19 @@
 #include "atlas/server/error_mapping.h"
 
 namespace atlas::server {
+namespace {
+
+class RefusedWatch final : public grpc::ServerWriteReactor<v1::Job> {
+ public:
+  explicit RefusedWatch(const grpc::Status& status) { Finish(status); }
+  void OnDone() override { delete this; }
+};
+
+}  // namespace
+
+grpc::ServerWriteReactor<v1::Job>* JobWatch::Refuse(const grpc::Status& status) {
+  return new RefusedWatch(status);
+}
 
 grpc::ServerWriteReactor<v1::Job>* JobWatch::Start(Coordinator& coordinator, StreamSlots& slots,
                                                    uint64_t job_id) {

@@ -39,5 +39,9 @@ if(TARGET atlasctl)
   if(TARGET atlasd)
     # End to end: a real atlasd on 127.0.0.1:0 driven by the real atlasctl binary.
     atlas_add_process_test(atlasctl_e2e_test atlasctl atlasd)
+    # Tokens from `atlasctl token new`, robot and admin rights, TLS through atlasctl.
+    atlas_add_process_test(atlasctl_auth_test atlasctl atlasd)
+    target_compile_definitions(atlasctl_auth_test
+      PRIVATE ATLAS_MAKE_TEST_CERTS="${ATLAS_MAKE_TEST_CERTS}")
   endif()
 endif()

@@ -6,6 +6,7 @@ endif()
 
 atlas_add_test(test_server_units
   SOURCES
+    access_policy_test.cc
     config_test.cc
     error_mapping_test.cc
     conversions_test.cc
@@ -23,3 +24,15 @@ atlas_add_test(test_server_grpc
     server_region_limits_test.cc
     server_limits_test.cc
   LIBS atlas_server)
+
+# Tokens, roles and TLS over real gRPC, called through atlas_client (which sends tokens and
+# speaks TLS). The TLS tests make their certificates with openssl at test time.
+if(TARGET atlas_client)
+  atlas_add_test(test_server_security
+    SOURCES
+      server_auth_test.cc
+      server_tls_test.cc
+    LIBS atlas_server atlas_client)
+  target_compile_definitions(test_server_security
+    PRIVATE ATLAS_MAKE_TEST_CERTS="${ATLAS_MAKE_TEST_CERTS}")
+endif()

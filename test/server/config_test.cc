@@ -10,7 +10,7 @@ namespace {
 
 TEST(ConfigTest, ValidYamlOverridesDefaults) {
   auto config = ParseConfigYaml(
-      "listen: 0.0.0.0:6000\n"
+      "listen: 127.0.0.1:6000\n"
       "db: /tmp/x.db\n"
       "workers: 3\n"
       "queue_capacity: 17\n"
@@ -24,7 +24,7 @@ TEST(ConfigTest, ValidYamlOverridesDefaults) {
       "shutdown_grace_seconds: 2.5\n",
       ServerConfig{});
   ASSERT_TRUE(config.ok()) << config.status();
-  EXPECT_EQ(config->listen, "0.0.0.0:6000");
+  EXPECT_EQ(config->listen, "127.0.0.1:6000");
   EXPECT_EQ(config->db, "/tmp/x.db");
   EXPECT_EQ(config->workers, 3);
   EXPECT_EQ(config->queue_capacity, 17);
@@ -186,6 +186,116 @@ TEST(ConfigTest, CommandLineDefaultsAndOverrides) {
     ASSERT_TRUE(line.exit_code.has_value());
     EXPECT_NE(*line.exit_code, 0);
   }
+}
+
+constexpr const char* kSecureYaml =
+    "listen: 0.0.0.0:6000\n"
+    "auth: on\n"
+    "tokens:\n"
+    "  - {name: r1, role: robot, robot_id: robot-1,\n"
+    "     sha256: 0123456789abcdef0123456789abcdef0123456789abcdef0123456789ABCDEF}\n"
+    "  - name: boss\n"
+    "    role: admin\n"
+    "    sha256: ba7816bf8f01cfea414140de5dae2223b00361a396177a9cb410ff61f20015ad\n"
+    "tls: {cert_file: s.crt, key_file: s.key, client_ca_file: ca.crt}\n";
+
+TEST(ConfigTest, AuthTokensAndTlsParse) {
+  auto config = ParseConfigYaml(kSecureYaml, ServerConfig{});
+  ASSERT_TRUE(config.ok()) << config.status();
+  EXPECT_TRUE(config->auth);
+  ASSERT_EQ(config->tokens.size(), 2u);
+  EXPECT_EQ(config->tokens[0].name, "r1");
+  EXPECT_EQ(config->tokens[0].role, Role::kRobot);
+  EXPECT_EQ(config->tokens[0].robot_id, "robot-1");
+  EXPECT_EQ(config->tokens[1].role, Role::kAdmin);
+  EXPECT_EQ(config->tls.cert_file, "s.crt");
+  EXPECT_EQ(config->tls.key_file, "s.key");
+  EXPECT_EQ(config->tls.client_ca_file, "ca.crt");
+  EXPECT_TRUE(config->tls.enabled());
+  EXPECT_TRUE(config->tls.requires_client_certificates());
+  EXPECT_TRUE(ValidateConfig(*config).ok()) << ValidateConfig(*config);
+}
+
+TEST(ConfigTest, BadSecurityEntriesAreRefusedByName) {
+  const std::vector<std::pair<std::string, std::string>> cases = {
+      {"auth: maybe\n", "auth"},
+      {"tokens: {name: a}\n", "tokens"},
+      {"tokens:\n  - {name: a, role: root, sha256: x}\n", "tokens[0].role"},
+      {"tokens:\n  - {name: a, secret: x}\n", "secret"},
+      {"tls: {cert: a}\n", "cert"},
+      {"tls: [a]\n", "tls"},
+  };
+  for (const auto& [yaml, key] : cases) {
+    auto config = ParseConfigYaml(yaml, ServerConfig{});
+    ASSERT_FALSE(config.ok()) << yaml;
+    EXPECT_EQ(config.status().code(), absl::StatusCode::kInvalidArgument) << yaml;
+    EXPECT_NE(config.status().message().find(key), std::string_view::npos) << config.status();
+  }
+}
+
+TEST(ConfigTest, LoopbackHostsAreRecognised) {
+  for (const char* host : {"127.0.0.1", "127.1.2.3", "localhost", "[::1]"}) {
+    EXPECT_TRUE(IsLoopbackHost(host)) << host;
+  }
+  for (const char* host : {"0.0.0.0", "[::]", "10.0.0.1", "128.0.0.1", "127.0.0.1.example.com",
+                           "127.0.0.256", "robot-gateway", ""}) {
+    EXPECT_FALSE(IsLoopbackHost(host)) << host;
+  }
+}
+
+// Serving beyond loopback needs a token on every call and TLS on the wire.
+TEST(ConfigTest, NonLoopbackWithoutAuthOrTlsIsRefused) {
+  auto secure = ParseConfigYaml(kSecureYaml, ServerConfig{});
+  ASSERT_TRUE(secure.ok()) << secure.status();
+
+  ServerConfig open_config;
+  open_config.listen = "0.0.0.0:50051";
+  const absl::Status no_auth = ValidateConfig(open_config);
+  EXPECT_EQ(no_auth.code(), absl::StatusCode::kInvalidArgument);
+  EXPECT_NE(no_auth.message().find("'auth'"), std::string_view::npos) << no_auth;
+  EXPECT_NE(no_auth.message().find("not loopback"), std::string_view::npos) << no_auth;
+
+  ServerConfig no_tls = *secure;
+  no_tls.tls = TlsConfig{};
+  const absl::Status status = ValidateConfig(no_tls);
+  EXPECT_EQ(status.code(), absl::StatusCode::kInvalidArgument);
+  EXPECT_NE(status.message().find("'tls'"), std::string_view::npos) << status;
+
+  // The same settings are fine on loopback: auth off is the default there, TLS optional.
+  no_tls.listen = "127.0.0.1:0";
+  EXPECT_TRUE(ValidateConfig(no_tls).ok());
+  open_config.listen = "localhost:0";
+  EXPECT_TRUE(ValidateConfig(open_config).ok());
+
+  const char* argv[] = {"atlasd", "--listen", "0.0.0.0:0"};
+  const CommandLine line = ParseCommandLine(3, argv);
+  ASSERT_TRUE(line.exit_code.has_value());
+  EXPECT_EQ(*line.exit_code, 2);
+  EXPECT_NE(line.exit_message.find("not loopback"), std::string::npos) << line.exit_message;
+}
+
+TEST(ConfigTest, InconsistentAuthOrTlsIsRefused) {
+  ServerConfig config;
+  config.auth = true;
+  EXPECT_NE(ValidateConfig(config).message().find("no token"), std::string_view::npos);
+  config.auth = false;
+  config.tls.cert_file = "s.crt";
+  EXPECT_NE(ValidateConfig(config).message().find("go together"), std::string_view::npos);
+  config.tls = TlsConfig{};
+  config.tls.client_ca_file = "ca.crt";
+  EXPECT_NE(ValidateConfig(config).message().find("client_ca_file"), std::string_view::npos);
+  config.tls = TlsConfig{};
+  config.tokens = {{"robot", Role::kRobot, "", std::string(64, 'a')}};
+  EXPECT_NE(ValidateConfig(config).message().find("robot_id"), std::string_view::npos);
+}
+
+TEST(ConfigTest, TlsFilesThatCannotBeReadAreNamed) {
+  TlsConfig tls;
+  tls.cert_file = "/nonexistent/server.crt";
+  const absl::Status status = LoadTlsFiles(&tls);
+  EXPECT_EQ(status.code(), absl::StatusCode::kNotFound);
+  EXPECT_NE(status.message().find("tls.cert_file"), std::string_view::npos) << status;
+  EXPECT_NE(status.message().find("/nonexistent/server.crt"), std::string_view::npos) << status;
 }
 
 }  // namespace

@@ -29,6 +29,12 @@ struct AtlasClientParams {
   double rpc_timeout_seconds = 600.0;         // deadline of each unary or streaming call, seconds
   size_t chunk_bytes = size_t{1} << 20;       // upload chunk size, bytes (1 MiB)
   int max_receive_message_bytes = 256 << 20;  // for large graphs, bytes
+  std::string token;         // bearer token sent with every call; empty = none (auth off)
+  bool tls = false;          // TLS; implied by tls_ca_pem or tls_cert_pem
+  std::string tls_ca_pem;    // CA certificates (PEM) that atlasd's certificate must chain to;
+                             // empty = the system's CAs
+  std::string tls_cert_pem;  // client certificate (PEM), for servers that require one (mTLS)
+  std::string tls_key_pem;   // the client certificate's private key (PEM)
 };
 
 // Standard grpc.health.v1 serving states (HealthCheckResponse.ServingStatus).
@@ -40,8 +46,8 @@ absl::Status FromGrpcStatus(const grpc::Status& status);
 
 class AtlasClient {
  public:
-  // Creates an insecure channel to params.target (the daemon listens on loopback or a private
-  // network; TLS is the deployment's job).
+  // Creates a channel to params.target: TLS when asked for, plain otherwise (loopback); the
+  // token, if any, goes with every call as "authorization: Bearer <token>".
   explicit AtlasClient(AtlasClientParams params);
   // Uses an existing channel (tests, shared channels).
   AtlasClient(std::shared_ptr<grpc::Channel> channel, AtlasClientParams params);

@@ -1,6 +1,7 @@
 // The whole atlasd minus main(): locks and opens the database, queues again the work a previous
-// run left, and serves AtlasService plus gRPC's standard health service on the configured
-// address. Used by atlasd and by in-process tests (listen on 127.0.0.1:0).
+// run left, and serves AtlasService (behind its access policy) plus gRPC's standard health
+// service on the configured address, with TLS when configured. Used by atlasd and by in-process
+// tests (listen on 127.0.0.1:0).
 //
 // Thread safety: Start() once; address()/coordinator() from any thread; Shutdown() from one
 // thread (idempotent).
@@ -12,6 +13,7 @@
 #include <string>
 
 #include "absl/status/statusor.h"
+#include "atlas/server/access_policy.h"
 #include "atlas/server/atlas_service.h"
 #include "atlas/server/config.h"
 #include "atlas/server/coordinator.h"
@@ -27,7 +29,8 @@ class AtlasServer {
  public:
   // `logger` may be null (logs dropped). Errors: FAILED_PRECONDITION when another atlasd holds
   // the database, the database's own error when it cannot be opened, UNAVAILABLE when the
-  // address cannot be bound, INVALID_ARGUMENT for an invalid config.
+  // address cannot be bound (or the TLS certificate and key do not load), INVALID_ARGUMENT for
+  // an invalid config, NOT_FOUND for a TLS file that cannot be read.
   static absl::StatusOr<std::unique_ptr<AtlasServer>> Start(const ServerConfig& config,
                                                             std::shared_ptr<spdlog::logger> logger);
   ~AtlasServer();  // Shutdown()
@@ -46,6 +49,7 @@ class AtlasServer {
 
   ServerConfig config_;
   std::shared_ptr<spdlog::logger> logger_;
+  std::unique_ptr<AccessPolicy> access_;
   std::unique_ptr<DbLock> lock_;
   std::unique_ptr<Coordinator> coordinator_;
   std::unique_ptr<AtlasServiceImpl> service_;

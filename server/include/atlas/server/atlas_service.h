@@ -1,7 +1,8 @@
-// The atlas.v1.AtlasService gRPC service: converts messages (conversions.h), calls the
-// coordinator, maps errors with ToGrpcStatus, and streams octrees in 1 MiB chunks. Handlers
-// never block on the worker pool; nothing throws out of a handler. WatchJobs runs on gRPC's
-// callback API (job_watch.h), so a watcher holds no server thread; the others are synchronous.
+// The atlas.v1.AtlasService gRPC service: admits the caller (access_policy.h), converts
+// messages (conversions.h), calls the coordinator, maps errors with ToGrpcStatus, and streams
+// octrees in 1 MiB chunks. Handlers never block on the worker pool; nothing throws out of a
+// handler. WatchJobs runs on gRPC's callback API (job_watch.h), so a watcher holds no server
+// thread; the others are synchronous.
 //
 // Thread safety: thread-safe (gRPC calls the handlers from many threads).
 #pragma once
@@ -10,6 +11,8 @@
 #include <memory>
 #include <string>
 
+#include "absl/status/statusor.h"
+#include "atlas/server/access_policy.h"
 #include "atlas/server/coordinator.h"
 #include "atlas/server/job_watch.h"
 #include "atlas/v1/atlas.grpc.pb.h"
@@ -29,8 +32,10 @@ class AtlasServiceImpl final
     int max_concurrent_uploads = 64;  // upload streams open at once; more: RESOURCE_EXHAUSTED
     int max_watchers = 256;           // WatchJobs streams open at once; more: RESOURCE_EXHAUSTED
   };
-  AtlasServiceImpl(Coordinator& coordinator, std::shared_ptr<spdlog::logger> logger,
-                   int64_t started_unix_ms, const Params& params);
+  // `access` decides who may call what; it must outlive the service.
+  AtlasServiceImpl(Coordinator& coordinator, const AccessPolicy& access,
+                   std::shared_ptr<spdlog::logger> logger, int64_t started_unix_ms,
+                   const Params& params);
 
   grpc::Status UploadSubmap(grpc::ServerContext* context,
                             grpc::ServerReader<v1::UploadSubmapRequest>* reader,
@@ -55,7 +60,13 @@ class AtlasServiceImpl final
                          v1::GetStatusResponse* response) override;
 
  private:
+  // Every handler starts here: the caller behind the call's token, if `method`'s rule admits
+  // it. Refusals are logged.
+  absl::StatusOr<Caller> Admit(const grpc::ServerContextBase& context,
+                               std::string_view method) const;
+
   Coordinator& coordinator_;
+  const AccessPolicy& access_;
   std::shared_ptr<spdlog::logger> logger_;
   const int64_t started_unix_ms_;
   StreamSlots uploads_;

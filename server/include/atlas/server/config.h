@@ -8,10 +8,27 @@
 #include <cstdint>
 #include <optional>
 #include <string>
+#include <vector>
 
 #include "absl/status/statusor.h"
+#include "atlas/server/access_policy.h"
 
 namespace atlas::server {
+
+// TLS of the listening port. The server reads the files at start-up (LoadTlsFiles) unless the
+// PEM text is set already.
+struct TlsConfig {
+  std::string cert_file;       // server certificate chain, PEM; empty (and no cert_pem) = no TLS
+  std::string key_file;        // the certificate's private key, PEM
+  std::string client_ca_file;  // CA, PEM, that client certificates must chain to; empty = no mTLS
+  std::string cert_pem;        // contents of cert_file
+  std::string key_pem;         // contents of key_file
+  std::string client_ca_pem;   // contents of client_ca_file
+  bool enabled() const { return !cert_file.empty() || !cert_pem.empty(); }
+  bool requires_client_certificates() const {
+    return !client_ca_file.empty() || !client_ca_pem.empty();
+  }
+};
 
 struct ServerConfig {
   std::string listen = "127.0.0.1:50051";  // HOST:PORT; port 0 = any free port
@@ -28,6 +45,10 @@ struct ServerConfig {
   uint64_t max_watchers = 256;     // WatchJobs streams open at once (beyond: RESOURCE_EXHAUSTED)
   std::string log_level = "info";  // trace, debug, info, warn, error, critical, off
   double shutdown_grace_seconds = 10.0;  // SIGINT/SIGTERM: time for running jobs to finish, s
+  // on: every RPC needs a bearer token from `tokens`. off is allowed on loopback addresses only.
+  bool auth = false;
+  std::vector<TokenEntry> tokens;  // accepted tokens (only their SHA-256 digests)
+  TlsConfig tls;                   // required on any address but loopback
 };
 
 // Parses YAML text (a mapping of the keys of ServerConfig) over `base`. An unknown key, a value of
@@ -35,8 +56,16 @@ struct ServerConfig {
 absl::StatusOr<ServerConfig> ParseConfigYaml(const std::string& yaml_text,
                                              const ServerConfig& base);
 
-// Checks every value; INVALID_ARGUMENT naming the first bad key.
+// Checks every value; INVALID_ARGUMENT naming the first bad key. Listening beyond loopback is
+// refused unless auth is on and TLS is configured.
 absl::Status ValidateConfig(const ServerConfig& config);
+
+// Reads the PEM files named in `tls` into those of its *_pem fields that are still empty.
+// NOT_FOUND naming the key and the file that cannot be read.
+absl::Status LoadTlsFiles(TlsConfig* tls);
+
+// True for 127.0.0.0/8, ::1 and "localhost": addresses no other machine can reach.
+bool IsLoopbackHost(const std::string& host);
 
 // Splits "HOST:PORT" ("[::1]:PORT" for IPv6). INVALID_ARGUMENT when malformed.
 struct HostPort {

@@ -10,6 +10,7 @@
 #include <cstdint>
 #include <memory>
 #include <string>
+#include <string_view>
 #include <utility>
 #include <vector>
 
@@ -59,7 +60,10 @@ class Coordinator {
                                                     const alignment::StopCheck& stop = {});
   // RESOURCE_EXHAUSTED when an upload of `bytes` is above max_upload_bytes.
   absl::Status CheckUploadSize(uint64_t bytes) const;
-  absl::StatusOr<storage::AtlasDb::Deleted> Delete(const std::string& submap_id);
+  // Deletes every version of the submap. `only_robot_id` set: PERMISSION_DENIED unless the
+  // submap belongs to that robot (checked under the same lock as the delete).
+  absl::StatusOr<storage::AtlasDb::Deleted> Delete(const std::string& submap_id,
+                                                   std::string_view only_robot_id = {});
   absl::StatusOr<std::pair<storage::SubmapRecord, std::string>> GetSubmap(
       const std::string& submap_id, uint32_t version);
   // Latest versions (optionally of one robot) with their components.

@@ -28,6 +28,9 @@ class JobWatch final : public grpc::ServerWriteReactor<v1::Job>, private JobEven
   // Starts the stream for `job_id` (0 = every job). gRPC owns the result.
   static grpc::ServerWriteReactor<v1::Job>* Start(Coordinator& coordinator, StreamSlots& slots,
                                                   uint64_t job_id);
+  // A stream refused before it started (its caller was not admitted): it ends at once with
+  // `status`. gRPC owns the result.
+  static grpc::ServerWriteReactor<v1::Job>* Refuse(const grpc::Status& status);
 
  private:
   JobWatch(Coordinator& coordinator, StreamSlots& slots, uint64_t job_id);
