@@ -1,13 +1,18 @@
 # atlasd configuration (YAML). Every key is optional; the values below are the defaults.
-# Command-line flags (--listen, --db, ...) override this file. An unknown key or a value of
+# Every key has a command-line flag (--listen, --db, --align-method, ...; `atlasd --help` lists
+# them) that overrides this file. An unknown key or a value of
 # the wrong type stops atlasd at start-up with a message naming the key.
 
 # HOST:PORT to listen on. Port 0 picks a free port (printed at start-up).
 listen: "127.0.0.1:50051"
 # The SQLite atlas (WAL mode). Its folder is created if missing.
 db: "./var/atlas.db"
-# Alignment worker threads; 0 = the number of cores.
+# Alignment worker threads; 0 = as many as the cores hold (cores / align.threads_per_alignment).
+# An explicit count whose threads (workers x align.threads_per_alignment) exceed `cores` is
+# refused at start-up.
 workers: 0
+# Cores atlasd may use; 0 = all of the machine's.
+cores: 0
 # Jobs queued or running at once; an upload beyond that gets RESOURCE_EXHAUSTED.
 queue_capacity: 256
 # Largest accepted octree upload, bytes (512 MiB).
@@ -27,8 +32,28 @@ max_concurrent_uploads: 64
 max_watchers: 256
 # trace, debug, info, warn, error, critical, off
 log_level: "info"
-# On SIGINT/SIGTERM: seconds running jobs get to finish before they are re-queued.
+# On SIGINT/SIGTERM: seconds running jobs get to finish; then their alignments are cancelled and
+# the jobs re-queued for the next start.
 shutdown_grace_seconds: 10
+
+# How the worker pool aligns every upload.
+align:
+  # One of: default, yaw-search, thesis-sacia-icp, thesis-gcc-icp, ... (atlasctl align --help).
+  method: "default"
+  # JSON file of aligner parameters (nested objects become dotted keys, as atlasctl align
+  # --params reads them); "" = the defaults. method, pair_time_budget_seconds and
+  # threads_per_alignment below override the same keys in the file.
+  params_file: ""
+  # Wall clock of one job (all its pairs together), seconds.
+  time_budget_seconds: 300
+  # Wall clock of one pair's alignment or refinement, seconds.
+  pair_time_budget_seconds: 30
+  # Stored submaps one upload of unknown pose is aligned against (other components first).
+  max_candidates: 8
+  # Threads of one alignment.
+  threads_per_alignment: 1
+  # Prepared-map cache (clouds, normals, grids per submap version), bytes (512 MiB); 0 = none.
+  prepared_cache_bytes: 536870912
 
 # Who may call what. off is allowed only on a loopback listen address (127.0.0.1, ::1,
 # localhost) and is the default there; on any other address atlasd refuses to start unless

@@ -6,6 +6,7 @@
 #include <spdlog/sinks/null_sink.h>
 #include <spdlog/spdlog.h>
 
+#include <algorithm>
 #include <chrono>
 
 #include "absl/strings/str_cat.h"
@@ -36,6 +37,14 @@ absl::StatusOr<std::unique_ptr<AtlasServer>> AtlasServer::Start(
     logger =
         std::make_shared<spdlog::logger>("atlasd", std::make_shared<spdlog::sinks::null_sink_mt>());
   }
+  // The aligner first: a bad method or parameter stops start-up before anything is opened.
+  auto aligner_params = AlignerParamsFromConfig(config.align);
+  if (!aligner_params.ok()) return aligner_params.status();
+  auto aligner = alignment::Aligner::Create(*aligner_params);
+  if (!aligner.ok()) {
+    return absl::InvalidArgumentError(
+        absl::StrCat("config section 'align': ", aligner.status().message()));
+  }
   std::unique_ptr<AtlasServer> server(new AtlasServer());
   server->config_ = config;
   server->logger_ = logger;
@@ -57,10 +66,15 @@ absl::StatusOr<std::unique_ptr<AtlasServer>> AtlasServer::Start(
   params.queue_capacity = config.queue_capacity;
   params.max_upload_bytes = config.max_upload_bytes;
   params.cache_bytes = config.cache_bytes;
-  params.region_threads = params.workers;
+  params.region_threads = EffectiveCores(config);
   params.region_limits.max_voxels = config.region_max_voxels;
   params.region_limits.max_reply_bytes = config.region_max_reply_bytes;
-  server->coordinator_ = std::make_unique<Coordinator>(params, std::move(*db), logger);
+  params.prepared_cache_bytes = config.align.prepared_cache_bytes;
+  params.jobs.time_budget_seconds = config.align.time_budget_seconds;
+  params.jobs.max_candidates = config.align.max_candidates;
+  params.jobs.threads_per_alignment = config.align.threads_per_alignment;
+  server->coordinator_ =
+      std::make_unique<Coordinator>(params, std::move(*db), std::move(*aligner), logger);
   if (auto status = server->coordinator_->Start(); !status.ok()) return status;
 
   const int64_t now_ms = std::chrono::duration_cast<std::chrono::milliseconds>(
@@ -91,10 +105,11 @@ absl::StatusOr<std::unique_ptr<AtlasServer>> AtlasServer::Start(
   server->port_ = selected_port;
   server->address_ = absl::StrCat(host_port->host, ":", selected_port);
   logger->info(
-      "event=started listen={} db={} workers={} queue_capacity={} cache_bytes={} auth={} "
-      "tokens={} tls={} client_certificates={}",
-      server->address_, config.db, params.workers, params.queue_capacity, params.cache_bytes,
-      config.auth ? "on" : "off", config.tokens.size(), config.tls.enabled() ? "on" : "off",
+      "event=started listen={} db={} workers={} threads_per_alignment={} align_method={} "
+      "queue_capacity={} cache_bytes={} auth={} tokens={} tls={} client_certificates={}",
+      server->address_, config.db, params.workers, params.jobs.threads_per_alignment,
+      config.align.method, params.queue_capacity, params.cache_bytes, config.auth ? "on" : "off",
+      config.tokens.size(), config.tls.enabled() ? "on" : "off",
       config.tls.requires_client_certificates() ? "required" : "no");
   return server;
 }
@@ -117,8 +132,12 @@ void AtlasServer::Shutdown() {
   }
   // Wake WatchJobs streams first so the RPC shutdown below does not wait for them.
   if (coordinator_) coordinator_->events().Close();
+  // One grace for both: what the RPCs leave of it goes to the running jobs.
+  const auto deadline = std::chrono::steady_clock::now() + grace;
   if (server_) server_->Shutdown(std::chrono::system_clock::now() + grace);
-  if (coordinator_) coordinator_->Shutdown(grace);
+  const auto left = std::chrono::duration_cast<std::chrono::milliseconds>(
+      deadline - std::chrono::steady_clock::now());
+  if (coordinator_) coordinator_->Shutdown(std::max(left, std::chrono::milliseconds(0)));
   if (server_) server_->Wait();
   coordinator_.reset();
   lock_.reset();

@@ -3,16 +3,24 @@
 #include <yaml-cpp/yaml.h>
 
 #include <CLI/CLI.hpp>
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <fstream>
 #include <limits>
 #include <map>
+#include <nlohmann/json.hpp>
 #include <set>
 #include <sstream>
+#include <string_view>
 #include <thread>
+#include <type_traits>
+#include <variant>
+#include <vector>
 
 #include "absl/strings/str_cat.h"
+#include "absl/strings/str_join.h"
+#include "atlas/alignment/aligner.h"
 
 namespace atlas::server {
 namespace {
@@ -32,33 +40,124 @@ absl::StatusOr<T> ScalarAs(const YAML::Node& node, const std::string& key, const
   }
 }
 
-absl::StatusOr<uint64_t> NonNegativeInteger(const YAML::Node& node, const std::string& key) {
-  auto value = ScalarAs<long long>(node, key, "a non-negative integer");
-  if (!value.ok()) return value.status();
-  if (*value < 0) return BadKey(key, "must not be negative");
-  return static_cast<uint64_t>(*value);
-}
+// Where one key's value lives in the config.
+using FieldRef = std::variant<std::string*, int*, uint64_t*, double*>;
 
-absl::StatusOr<int> SmallInteger(const YAML::Node& node, const std::string& key) {
-  auto value = ScalarAs<long long>(node, key, "an integer");
-  if (!value.ok()) return value.status();
-  if (*value < std::numeric_limits<int>::min() || *value > std::numeric_limits<int>::max()) {
-    return BadKey(key, "out of range");
-  }
-  return static_cast<int>(*value);
-}
+// One configuration key: its YAML name ("section.key" inside a section), its command-line flag,
+// the help text, where its value lives and, for numbers, the inclusive range it must lie in.
+// This table drives the YAML parser, the flags and the range checks.
+struct KeySpec {
+  const char* name;
+  const char* flag;
+  const char* help;
+  FieldRef (*field)(ServerConfig&);
+  double min = 0.0;
+  double max = std::numeric_limits<double>::infinity();
+};
 
-// The keys holding byte sizes and counts (non-negative integers), by name.
-const std::map<std::string, uint64_t ServerConfig::*>& CountKeys() {
-  static const std::map<std::string, uint64_t ServerConfig::*> keys = {
-      {"max_upload_bytes", &ServerConfig::max_upload_bytes},
-      {"cache_bytes", &ServerConfig::cache_bytes},
-      {"region_max_voxels", &ServerConfig::region_max_voxels},
-      {"region_max_reply_bytes", &ServerConfig::region_max_reply_bytes},
-      {"max_concurrent_uploads", &ServerConfig::max_concurrent_uploads},
-      {"max_watchers", &ServerConfig::max_watchers},
+constexpr double kNoLimit = std::numeric_limits<double>::infinity();
+
+const std::vector<KeySpec>& Keys() {
+  static const std::vector<KeySpec> keys = {
+      {"listen", "--listen", "HOST:PORT to listen on (port 0 = any free port)",
+       [](ServerConfig& c) -> FieldRef { return &c.listen; }},
+      {"db", "--db", "SQLite database file", [](ServerConfig& c) -> FieldRef { return &c.db; }},
+      {"workers", "--workers", "worker threads (0 = as many as the cores hold)",
+       [](ServerConfig& c) -> FieldRef { return &c.workers; }, 0, 1024},
+      {"queue_capacity", "--queue-capacity", "jobs queued or running at once",
+       [](ServerConfig& c) -> FieldRef { return &c.queue_capacity; }, 1, 1e9},
+      {"max_upload_bytes", "--max-upload-bytes", "largest accepted octree upload, bytes",
+       [](ServerConfig& c) -> FieldRef { return &c.max_upload_bytes; }, 1, kNoLimit},
+      {"cache_bytes", "--cache-bytes", "decoded-octree cache, bytes (0 = none)",
+       [](ServerConfig& c) -> FieldRef { return &c.cache_bytes; }, 0, kNoLimit},
+      {"region_max_voxels", "--region-max-voxels",
+       "region queries estimated to build more voxels are refused",
+       [](ServerConfig& c) -> FieldRef { return &c.region_max_voxels; }, 1, kNoLimit},
+      {"region_max_reply_bytes", "--region-max-reply-bytes",
+       "region queries estimated to reply with more bytes are refused",
+       [](ServerConfig& c) -> FieldRef { return &c.region_max_reply_bytes; }, 1, kNoLimit},
+      {"max_concurrent_uploads", "--max-concurrent-uploads", "upload streams open at once",
+       [](ServerConfig& c) -> FieldRef { return &c.max_concurrent_uploads; }, 1, 100000},
+      {"max_watchers", "--max-watchers", "WatchJobs streams open at once",
+       [](ServerConfig& c) -> FieldRef { return &c.max_watchers; }, 1, 100000},
+      {"log_level", "--log-level", "trace, debug, info, warn, error, critical, off",
+       [](ServerConfig& c) -> FieldRef { return &c.log_level; }},
+      {"shutdown_grace_seconds", "--shutdown-grace-seconds",
+       "on SIGINT/SIGTERM, seconds running jobs get before they are cancelled and re-queued",
+       [](ServerConfig& c) -> FieldRef { return &c.shutdown_grace_seconds; }, 0, 86400},
+      {"cores", "--cores", "cores atlasd may use (0 = all of the machine's)",
+       [](ServerConfig& c) -> FieldRef { return &c.cores; }, 0, 4096},
+      {"align.method", "--align-method", "alignment method of the worker pool",
+       [](ServerConfig& c) -> FieldRef { return &c.align.method; }},
+      {"align.params_file", "--align-params-file", "JSON file of aligner parameters",
+       [](ServerConfig& c) -> FieldRef { return &c.align.params_file; }},
+      {"align.time_budget_seconds", "--align-time-budget-seconds",
+       "wall clock of one alignment job, seconds",
+       [](ServerConfig& c) -> FieldRef { return &c.align.time_budget_seconds; }, 0.1, 86400},
+      {"align.pair_time_budget_seconds", "--align-pair-time-budget-seconds",
+       "wall clock of one pair's alignment, seconds",
+       [](ServerConfig& c) -> FieldRef { return &c.align.pair_time_budget_seconds; }, 0.1, 3600},
+      {"align.max_candidates", "--align-max-candidates",
+       "stored submaps one upload is aligned against",
+       [](ServerConfig& c) -> FieldRef { return &c.align.max_candidates; }, 1, 100000},
+      {"align.threads_per_alignment", "--align-threads", "threads of one alignment",
+       [](ServerConfig& c) -> FieldRef { return &c.align.threads_per_alignment; }, 1, 256},
+      {"align.prepared_cache_bytes", "--align-prepared-cache-bytes",
+       "prepared-map cache, bytes (0 = none)",
+       [](ServerConfig& c) -> FieldRef { return &c.align.prepared_cache_bytes; }, 0, kNoLimit},
   };
   return keys;
+}
+
+const KeySpec* FindKey(const std::string& name) {
+  for (const KeySpec& spec : Keys()) {
+    if (name == spec.name) return &spec;
+  }
+  return nullptr;
+}
+
+bool IsSection(const std::string& name) {
+  const std::string prefix = name + ".";
+  for (const KeySpec& spec : Keys()) {
+    if (std::string_view(spec.name).substr(0, prefix.size()) == prefix) return true;
+  }
+  return false;
+}
+
+std::string KnownKeys() {
+  std::vector<std::string> names;
+  for (const KeySpec& spec : Keys()) names.emplace_back(spec.name);
+  for (const char* name : {"auth", "tokens", "tls"}) names.emplace_back(name);
+  return absl::StrJoin(names, ", ");
+}
+
+// Reads a scalar into the key's field; the range is checked by ValidateConfig.
+absl::Status AssignScalar(const KeySpec& spec, const YAML::Node& node, ServerConfig& config) {
+  const std::string key = spec.name;
+  return std::visit(
+      [&](auto* field) -> absl::Status {
+        using T = std::remove_pointer_t<decltype(field)>;
+        if constexpr (std::is_same_v<T, std::string>) {
+          auto text = ScalarAs<std::string>(node, key, "a string");
+          if (!text.ok()) return text.status();
+          *field = *text;
+        } else if constexpr (std::is_same_v<T, double>) {
+          auto number = ScalarAs<double>(node, key, "a number");
+          if (!number.ok()) return number.status();
+          *field = *number;
+        } else {
+          auto number = ScalarAs<long long>(node, key, "an integer");
+          if (!number.ok()) return number.status();
+          if (std::is_unsigned_v<T> && *number < 0) return BadKey(key, "must not be negative");
+          if (static_cast<double>(*number) < static_cast<double>(std::numeric_limits<T>::min()) ||
+              static_cast<double>(*number) > static_cast<double>(std::numeric_limits<T>::max())) {
+            return BadKey(key, "out of range");
+          }
+          *field = static_cast<T>(*number);
+        }
+        return absl::OkStatus();
+      },
+      spec.field(config));
 }
 
 // A mapping of string fields, each stored through `fields`; an unknown field is refused.
@@ -160,10 +259,105 @@ absl::Status ReadPemFile(const std::string& key, const std::string& path, std::s
   return absl::OkStatus();
 }
 
+// The keys whose values are not scalars of the table (a switch, a list, a mapping): handled
+// here, or nullopt when `key` is not one of them.
+std::optional<absl::Status> ParseSecurityKey(const std::string& key, const YAML::Node& value,
+                                             ServerConfig& config) {
+  if (key == "auth") {
+    auto on = ScalarAs<bool>(value, key, "on or off");
+    if (on.ok()) config.auth = *on;
+    return on.status();
+  }
+  if (key == "tokens") {
+    auto tokens = ParseTokens(value);
+    if (tokens.ok()) config.tokens = std::move(*tokens);
+    return tokens.status();
+  }
+  if (key == "tls") {
+    auto tls = ParseTls(value);
+    if (tls.ok()) config.tls = std::move(*tls);
+    return tls.status();
+  }
+  return std::nullopt;
+}
+
+absl::Status ParseMapping(const YAML::Node& mapping, const std::string& prefix,
+                          ServerConfig& config) {
+  for (const auto& entry : mapping) {
+    std::string key;
+    try {
+      key = prefix + entry.first.as<std::string>();
+    } catch (const YAML::Exception&) {
+      return absl::InvalidArgumentError("config has a key that is not a string");
+    }
+    const YAML::Node& value = entry.second;
+    if (const KeySpec* spec = FindKey(key)) {
+      if (auto status = AssignScalar(*spec, value, config); !status.ok()) return status;
+    } else if (auto status = ParseSecurityKey(key, value, config); status.has_value()) {
+      if (!status->ok()) return *status;
+    } else if (IsSection(key)) {
+      if (!value.IsMap()) return BadKey(key, "expected a mapping of keys");
+      if (auto status = ParseMapping(value, key + ".", config); !status.ok()) return status;
+    } else {
+      return BadKey(key, absl::StrCat("unknown key (known: ", KnownKeys(), ")"));
+    }
+  }
+  return absl::OkStatus();
+}
+
+// The key's number as a double, or nullopt for a string key.
+std::optional<double> NumberOf(const KeySpec& spec, ServerConfig& config) {
+  return std::visit(
+      [](auto* field) -> std::optional<double> {
+        using T = std::remove_pointer_t<decltype(field)>;
+        if constexpr (std::is_same_v<T, std::string>) {
+          return std::nullopt;
+        } else {
+          return static_cast<double>(*field);
+        }
+      },
+      spec.field(config));
+}
+
+absl::Status CheckRanges(ServerConfig config) {
+  for (const KeySpec& spec : Keys()) {
+    const std::optional<double> number = NumberOf(spec, config);
+    if (!number) continue;
+    if (!std::isfinite(*number) || *number < spec.min || *number > spec.max) {
+      return BadKey(spec.name, spec.max == kNoLimit
+                                   ? absl::StrCat("must be a number >= ", spec.min)
+                                   : absl::StrCat("must be in [", spec.min, ", ", spec.max, "]"));
+    }
+  }
+  return absl::OkStatus();
+}
+
 const std::set<std::string>& LogLevels() {
   static const std::set<std::string> levels = {"trace", "debug",    "info", "warn",
                                                "error", "critical", "off"};
   return levels;
+}
+
+absl::Status CheckAlignSection(const ServerConfig& config) {
+  const std::vector<std::string> methods = alignment::Aligner::MethodNames();
+  if (std::find(methods.begin(), methods.end(), config.align.method) == methods.end()) {
+    return BadKey("align.method", absl::StrCat("'", config.align.method, "' is not one of ",
+                                               absl::StrJoin(methods, ", ")));
+  }
+  const int cores = EffectiveCores(config);
+  if (config.align.threads_per_alignment > cores) {
+    return BadKey("align.threads_per_alignment",
+                  absl::StrCat(config.align.threads_per_alignment, " exceeds the ", cores,
+                               " cores given (key 'cores')"));
+  }
+  if (config.workers > 0 &&
+      static_cast<int64_t>(config.workers) * config.align.threads_per_alignment > cores) {
+    return BadKey("workers",
+                  absl::StrCat(config.workers, " workers x ", config.align.threads_per_alignment,
+                               " align.threads_per_alignment exceed the ", cores,
+                               " cores given (key 'cores')"));
+  }
+  return absl::OkStatus();
 }
 
 }  // namespace
@@ -179,52 +373,7 @@ absl::StatusOr<ServerConfig> ParseConfigYaml(const std::string& yaml_text,
   ServerConfig config = base;
   if (root.IsNull()) return config;  // an empty file keeps the defaults
   if (!root.IsMap()) return absl::InvalidArgumentError("config must be a mapping of keys");
-  for (const auto& entry : root) {
-    std::string key;
-    try {
-      key = entry.first.as<std::string>();
-    } catch (const YAML::Exception&) {
-      return absl::InvalidArgumentError("config has a key that is not a string");
-    }
-    const YAML::Node& value = entry.second;
-    if (key == "listen" || key == "db" || key == "log_level") {
-      auto text = ScalarAs<std::string>(value, key, "a string");
-      if (!text.ok()) return text.status();
-      if (key == "listen") config.listen = *text;
-      if (key == "db") config.db = *text;
-      if (key == "log_level") config.log_level = *text;
-    } else if (key == "workers" || key == "queue_capacity") {
-      auto number = SmallInteger(value, key);
-      if (!number.ok()) return number.status();
-      (key == "workers" ? config.workers : config.queue_capacity) = *number;
-    } else if (auto count = CountKeys().find(key); count != CountKeys().end()) {
-      auto number = NonNegativeInteger(value, key);
-      if (!number.ok()) return number.status();
-      config.*(count->second) = *number;
-    } else if (key == "auth") {
-      auto on = ScalarAs<bool>(value, key, "on or off");
-      if (!on.ok()) return on.status();
-      config.auth = *on;
-    } else if (key == "tokens") {
-      auto tokens = ParseTokens(value);
-      if (!tokens.ok()) return tokens.status();
-      config.tokens = std::move(*tokens);
-    } else if (key == "tls") {
-      auto tls = ParseTls(value);
-      if (!tls.ok()) return tls.status();
-      config.tls = std::move(*tls);
-    } else if (key == "shutdown_grace_seconds") {
-      auto seconds = ScalarAs<double>(value, key, "a number of seconds");
-      if (!seconds.ok()) return seconds.status();
-      config.shutdown_grace_seconds = *seconds;
-    } else {
-      return BadKey(key,
-                    "unknown key (known: listen, db, workers, queue_capacity, "
-                    "max_upload_bytes, cache_bytes, region_max_voxels, region_max_reply_bytes, "
-                    "max_concurrent_uploads, max_watchers, log_level, shutdown_grace_seconds, "
-                    "auth, tokens, tls)");
-    }
-  }
+  if (auto status = ParseMapping(root, "", config); !status.ok()) return status;
   return config;
 }
 
@@ -283,56 +432,67 @@ absl::Status LoadTlsFiles(TlsConfig* tls) {
 }
 
 absl::Status ValidateConfig(const ServerConfig& config) {
+  if (auto status = CheckRanges(config); !status.ok()) return status;
   auto host_port = ParseHostPort(config.listen);
   if (!host_port.ok()) return BadKey("listen", std::string(host_port.status().message()));
   if (auto status = ValidateSecurity(config, host_port->host); !status.ok()) return status;
   if (config.db.empty()) return BadKey("db", "must not be empty");
-  if (config.workers < 0) return BadKey("workers", "must be >= 0 (0 = number of cores)");
-  if (config.workers > 1024) return BadKey("workers", "must be <= 1024");
-  if (config.queue_capacity < 1) return BadKey("queue_capacity", "must be >= 1");
-  if (config.max_upload_bytes < 1) return BadKey("max_upload_bytes", "must be >= 1");
-  if (config.region_max_voxels < 1) return BadKey("region_max_voxels", "must be >= 1");
-  if (config.region_max_reply_bytes < 1) return BadKey("region_max_reply_bytes", "must be >= 1");
-  for (const auto& [key, value] :
-       {std::pair<const char*, uint64_t>{"max_concurrent_uploads", config.max_concurrent_uploads},
-        {"max_watchers", config.max_watchers}}) {
-    if (value < 1 || value > 100000) return BadKey(key, "must be between 1 and 100000");
-  }
   if (LogLevels().count(config.log_level) == 0) {
     return BadKey("log_level", absl::StrCat("'", config.log_level,
                                             "' is not one of trace, debug, info, warn, error, "
                                             "critical, off"));
   }
-  if (!std::isfinite(config.shutdown_grace_seconds) || config.shutdown_grace_seconds < 0) {
-    return BadKey("shutdown_grace_seconds", "must be a finite number >= 0");
-  }
-  return absl::OkStatus();
+  return CheckAlignSection(config);
 }
 
-int EffectiveWorkers(const ServerConfig& config) {
-  if (config.workers > 0) return config.workers;
+int EffectiveCores(const ServerConfig& config) {
+  if (config.cores > 0) return config.cores;
   const unsigned cores = std::thread::hardware_concurrency();
   return cores > 0 ? static_cast<int>(cores) : 1;
 }
 
+int EffectiveWorkers(const ServerConfig& config) {
+  if (config.workers > 0) return config.workers;
+  return std::max(1, EffectiveCores(config) / std::max(1, config.align.threads_per_alignment));
+}
+
+namespace {
+
+// Reads --config FILE over the defaults; exit_code is set on failure.
+void ReadConfigFile(const std::string& path, CommandLine& result) {
+  std::ifstream in(path);
+  if (!in) {
+    result.exit_code = 2;
+    result.exit_message = "atlasd: cannot read config file " + path + "\n";
+    return;
+  }
+  std::stringstream text;
+  text << in.rdbuf();
+  auto parsed = ParseConfigYaml(text.str(), result.config);
+  if (!parsed.ok()) {
+    result.exit_code = 2;
+    result.exit_message = absl::StrCat("atlasd: ", path, ": ", parsed.status().message(), "\n");
+    return;
+  }
+  result.config = *parsed;
+}
+
+}  // namespace
+
 CommandLine ParseCommandLine(int argc, const char* const* argv) {
   CommandLine result;
   CLI::App app{"atlasd: the octoatlas map server (multi-robot OctoMap atlas over gRPC)", "atlasd"};
-  std::string config_file, db, listen, log_level;
-  int workers = 0, queue_capacity = 0;
-  uint64_t max_upload_bytes = 0, cache_bytes = 0;
+  std::string config_file;
   app.set_version_flag("--version", std::string("atlasd ") + ATLAS_VERSION);
-  auto* config_opt = app.add_option("--config", config_file, "YAML config file");
-  auto* db_opt = app.add_option("--db", db, "SQLite database file (default ./var/atlas.db)");
-  auto* listen_opt =
-      app.add_option("--listen", listen, "HOST:PORT to listen on (default 127.0.0.1:50051)");
-  auto* workers_opt = app.add_option("--workers", workers, "worker threads (0 = cores)");
-  auto* queue_opt = app.add_option("--queue-capacity", queue_capacity, "max queued jobs");
-  auto* upload_opt = app.add_option("--max-upload-bytes", max_upload_bytes, "upload size limit");
-  auto* cache_opt = app.add_option("--cache-bytes", cache_bytes, "decoded-octree cache size");
-  auto* level_opt = app.add_option("--log-level", log_level, "trace|debug|info|warn|error|off");
+  app.add_option("--config", config_file, "YAML config file");
   app.add_option("--port-file", result.port_file, "write the bound HOST:PORT to this file");
-  (void)config_opt;
+  // Flag values are taken as text and read like the file's scalars, so both give the same errors.
+  std::vector<std::string> flag_values(Keys().size());
+  std::vector<CLI::Option*> flag_options(Keys().size(), nullptr);
+  for (size_t i = 0; i < Keys().size(); ++i) {
+    flag_options[i] = app.add_option(Keys()[i].flag, flag_values[i],
+                                     absl::StrCat(Keys()[i].help, " (key ", Keys()[i].name, ")"));
+  }
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -342,39 +502,68 @@ CommandLine ParseCommandLine(int argc, const char* const* argv) {
     return result;
   }
 
-  ServerConfig config;
-  if (!config_file.empty()) {
-    std::ifstream in(config_file);
-    if (!in) {
-      result.exit_code = 2;
-      result.exit_message = "atlasd: cannot read config file " + config_file + "\n";
-      return result;
-    }
-    std::stringstream text;
-    text << in.rdbuf();
-    auto parsed = ParseConfigYaml(text.str(), config);
-    if (!parsed.ok()) {
-      result.exit_code = 2;
-      result.exit_message =
-          absl::StrCat("atlasd: ", config_file, ": ", parsed.status().message(), "\n");
-      return result;
-    }
-    config = *parsed;
+  if (!config_file.empty()) ReadConfigFile(config_file, result);
+  if (result.exit_code) return result;
+  absl::Status status = absl::OkStatus();
+  for (size_t i = 0; i < Keys().size() && status.ok(); ++i) {
+    if (flag_options[i]->count() == 0) continue;
+    status = AssignScalar(Keys()[i], YAML::Node(flag_values[i]), result.config);
   }
-  if (db_opt->count() > 0) config.db = db;
-  if (listen_opt->count() > 0) config.listen = listen;
-  if (workers_opt->count() > 0) config.workers = workers;
-  if (queue_opt->count() > 0) config.queue_capacity = queue_capacity;
-  if (upload_opt->count() > 0) config.max_upload_bytes = max_upload_bytes;
-  if (cache_opt->count() > 0) config.cache_bytes = cache_bytes;
-  if (level_opt->count() > 0) config.log_level = log_level;
-  if (auto status = ValidateConfig(config); !status.ok()) {
+  if (status.ok()) status = ValidateConfig(result.config);
+  if (!status.ok()) {
     result.exit_code = 2;
     result.exit_message = absl::StrCat("atlasd: invalid configuration: ", status.message(), "\n");
-    return result;
   }
-  result.config = config;
   return result;
+}
+
+namespace {
+
+// Sets every leaf of a JSON object as a dotted aligner parameter ("yaw.verify.margin").
+absl::Status ApplyJsonParams(const nlohmann::json& object, const std::string& prefix,
+                             alignment::AlignerParams& params) {
+  for (const auto& [name, value] : object.items()) {
+    const std::string key = prefix + name;
+    absl::Status status;
+    if (value.is_object()) {
+      status = ApplyJsonParams(value, key + ".", params);
+    } else if (value.is_boolean()) {
+      status = alignment::SetAlignerParam(params, key, value.get<bool>() ? 1.0 : 0.0);
+    } else if (value.is_number()) {
+      status = alignment::SetAlignerParam(params, key, value.get<double>());
+    } else if (value.is_string()) {
+      status = alignment::SetAlignerParam(params, key, value.get<std::string>());
+    } else {
+      status = absl::InvalidArgumentError(
+          absl::StrCat("'", key, "' is not a number, bool, string or object"));
+    }
+    if (!status.ok()) return status;
+  }
+  return absl::OkStatus();
+}
+
+}  // namespace
+
+absl::StatusOr<alignment::AlignerParams> AlignerParamsFromConfig(const AlignConfig& align) {
+  alignment::AlignerParams params;
+  if (!align.params_file.empty()) {
+    std::ifstream in(align.params_file);
+    if (!in) return BadKey("align.params_file", absl::StrCat("cannot read ", align.params_file));
+    std::stringstream text;
+    text << in.rdbuf();
+    const nlohmann::json root = nlohmann::json::parse(text.str(), /*cb=*/nullptr,
+                                                      /*allow_exceptions=*/false);
+    if (root.is_discarded() || !root.is_object()) {
+      return BadKey("align.params_file", absl::StrCat(align.params_file, " is not a JSON object"));
+    }
+    if (auto status = ApplyJsonParams(root, "", params); !status.ok()) {
+      return BadKey("align.params_file", absl::StrCat(align.params_file, ": ", status.message()));
+    }
+  }
+  params.method = align.method;
+  params.time_budget_seconds = align.pair_time_budget_seconds;
+  params.threads = align.threads_per_alignment;
+  return params;
 }
 
 }  // namespace atlas::server

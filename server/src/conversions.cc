@@ -199,30 +199,43 @@ v1::Job JobToProto(const storage::JobRecord& job) {
   out.set_reason(job.reason);
   out.set_created_unix_ms(job.created_unix_ms);
   out.set_updated_unix_ms(job.updated_unix_ms);
+  out.set_kind(job.kind == storage::JobKind::kRealign ? v1::JOB_KIND_REALIGN : v1::JOB_KIND_UPLOAD);
   return out;
+}
+
+v1::EdgeStatus EdgeStatusToProto(storage::EdgeStatus status) {
+  switch (status) {
+    case storage::EdgeStatus::kAccepted:
+      return v1::EDGE_STATUS_ACCEPTED;
+    case storage::EdgeStatus::kRejected:
+      return v1::EDGE_STATUS_REJECTED;
+    case storage::EdgeStatus::kSuperseded:
+      return v1::EDGE_STATUS_SUPERSEDED;
+    case storage::EdgeStatus::kUnverified:
+      return v1::EDGE_STATUS_UNVERIFIED;
+  }
+  return v1::EDGE_STATUS_UNSPECIFIED;
 }
 
 v1::GraphEdge EdgeToProto(const storage::EdgeRecord& edge) {
   v1::GraphEdge out;
+  out.set_edge_id(edge.edge_id);
   out.set_from_submap_id(edge.from_submap_id);
+  out.set_from_version(edge.from_version);
   out.set_to_submap_id(edge.to_submap_id);
+  out.set_to_version(edge.to_version);
   *out.mutable_transform() = MatrixToProto(edge.T_from_to);
   out.set_method(edge.method);
   for (const auto& [name, value] : edge.scores) (*out.mutable_scores())[name] = value;
-  switch (edge.status) {
-    case storage::EdgeStatus::kAccepted:
-      out.set_status(v1::EDGE_STATUS_ACCEPTED);
-      break;
-    case storage::EdgeStatus::kRejected:
-      out.set_status(v1::EDGE_STATUS_REJECTED);
-      break;
-    case storage::EdgeStatus::kSuperseded:
-      out.set_status(v1::EDGE_STATUS_SUPERSEDED);
-      break;
-    case storage::EdgeStatus::kUnverified:
-      out.set_status(v1::EDGE_STATUS_UNVERIFIED);
-      break;
+  out.set_status(EdgeStatusToProto(edge.status));
+  out.set_pinned(edge.pinned);
+  if (!edge.information.isZero()) {
+    for (int row = 0; row < 6; ++row) {
+      for (int col = 0; col < 6; ++col) out.add_information(edge.information(row, col));
+    }
   }
+  out.set_superseded_by(edge.superseded_by);
+  out.set_created_unix_ms(edge.created_unix_ms);
   return out;
 }
 

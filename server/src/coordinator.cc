@@ -18,6 +18,24 @@ int64_t NowUnixMs() {
       .count();
 }
 
+// Stores the hint edge the submap's own hint gives over the stored submaps (both versions latest).
+absl::Status InsertHintEdgesOf(storage::AtlasDb& db, const std::string& submap_id) {
+  auto submaps = db.ListLatestSubmaps();
+  if (!submaps.ok()) return submaps.status();
+  for (size_t i = 0; i < submaps->size(); ++i) {
+    if ((*submaps)[i].submap_id != submap_id) continue;
+    for (const storage::EdgeRecord& edge : OwnHintEdges(*submaps, i)) {
+      if (auto inserted = db.InsertEdge(edge); !inserted.ok()) return inserted.status();
+    }
+  }
+  return absl::OkStatus();
+}
+
+absl::Status QueueFullError(int capacity) {
+  return absl::ResourceExhaustedError(
+      absl::StrCat("job queue is full (", capacity, " jobs queued or running); retry later"));
+}
+
 // NOT_FOUND unless the relative hint's reference is stored. Asked with the insert, under the
 // same database lock, so that a delete cannot commit between the check and the insert.
 absl::Status CheckReferenceStored(storage::AtlasDb& db, const storage::SubmapRecord& submap) {
@@ -33,12 +51,16 @@ absl::Status CheckReferenceStored(storage::AtlasDb& db, const storage::SubmapRec
 }  // namespace
 
 Coordinator::Coordinator(const Params& params, std::unique_ptr<storage::AtlasDb> db,
-                         std::shared_ptr<spdlog::logger> logger)
+                         alignment::Aligner aligner, std::shared_ptr<spdlog::logger> logger)
     : params_(params),
       logger_(std::move(logger)),
       db_(std::move(db)),
       cache_(OctreeCache::Params{params.cache_bytes}),
-      runner_(db_, cache_, events_, logger_, stopping_),
+      prepared_(PreparedCache::Params{params.prepared_cache_bytes}),
+      aligner_(std::move(aligner)),
+      runner_(JobServices{db_, cache_, prepared_, view_, events_, aligner_, cancel_, logger_,
+                          params.jobs},
+              stopping_),
       regions_(db_, cache_,
                RegionService::Params{params.region_threads, true, params.region_limits}),
       pool_(WorkerPool::Params{params.workers, params.queue_capacity}) {}
@@ -46,7 +68,11 @@ Coordinator::Coordinator(const Params& params, std::unique_ptr<storage::AtlasDb>
 Coordinator::~Coordinator() { Shutdown(std::chrono::milliseconds(0)); }
 
 absl::Status Coordinator::Start() {
-  auto pending = db_.With([](storage::AtlasDb& db) { return db.RequeueUnfinishedJobs(); });
+  auto pending =
+      db_.With([this](storage::AtlasDb& db) -> absl::StatusOr<std::vector<storage::JobRecord>> {
+        if (auto status = view_.Refresh(db); !status.ok()) return status;
+        return db.RequeueUnfinishedJobs();
+      });
   if (!pending.ok()) return pending.status();
   for (const storage::JobRecord& job : *pending) {
     events_.Publish(job);
@@ -60,10 +86,14 @@ absl::Status Coordinator::Start() {
 
 void Coordinator::Enqueue(uint64_t job_id, bool reserved) {
   auto task = [this, job_id] { runner_.Run(job_id); };
+  // A job that throws (bad_alloc, a library's exception) ends failed; atlasd goes on.
+  auto on_exception = [this, job_id](std::string_view what) {
+    runner_.FailUnexpected(job_id, what);
+  };
   if (reserved) {
-    pool_.SubmitReserved(task);
+    pool_.SubmitReserved(task, on_exception);
   } else {
-    pool_.SubmitUnbounded(task);
+    pool_.SubmitUnbounded(task, on_exception);
   }
 }
 
@@ -73,7 +103,8 @@ void Coordinator::Shutdown(std::chrono::milliseconds grace) {
   stopping_ = true;
   events_.Close();
   if (!pool_.WaitIdle(grace)) {
-    logger_->warn("event=shutdown_grace_expired in_flight={}", pool_.in_flight());
+    logger_->warn("event=shutdown_grace_expired in_flight={} action=cancel", pool_.in_flight());
+    cancel_.Cancel();
   }
   pool_.Join();
 }
@@ -119,13 +150,14 @@ absl::StatusOr<storage::AtlasDb::Inserted> Coordinator::Upload(storage::SubmapRe
   submap.uploaded_unix_ms = NowUnixMs();
 
   if (!pool_.TryReserve()) {
-    return absl::ResourceExhaustedError(absl::StrCat("job queue is full (", params_.queue_capacity,
-                                                     " jobs queued or running); retry later"));
+    return QueueFullError(params_.queue_capacity);
   }
   auto inserted = db_.With([&](storage::AtlasDb& db) -> absl::StatusOr<storage::AtlasDb::Inserted> {
     if (auto stopped = stop ? stop() : absl::OkStatus(); !stopped.ok()) return stopped;
     if (auto stored = CheckReferenceStored(db, submap); !stored.ok()) return stored;
-    return db.InsertSubmapVersion(submap, bytes, true);
+    auto stored = db.InsertSubmapVersion(submap, bytes, true);
+    if (stored.ok()) RefreshView(db);
+    return stored;
   });
   if (!inserted.ok()) {
     pool_.CancelReservation();
@@ -133,6 +165,7 @@ absl::StatusOr<storage::AtlasDb::Inserted> Coordinator::Upload(storage::SubmapRe
   }
   // The decoded tree is the stored version's: keep it for the job and region queries.
   cache_.Erase(submap.submap_id);
+  prepared_.Erase(submap.submap_id);
   OctreeCache::TreePtr shared(std::move(*tree));
   cache_.Put(submap.submap_id, inserted->submap.version, shared,
              OctreeCache::EstimateBytes(*shared));
@@ -148,6 +181,32 @@ absl::StatusOr<storage::AtlasDb::Inserted> Coordinator::Upload(storage::SubmapRe
     pool_.CancelReservation();
   }
   return inserted;
+}
+
+absl::StatusOr<storage::JobRecord> Coordinator::QueueJob(const std::string& submap_id,
+                                                         storage::JobKind kind) {
+  if (stopping_) return absl::UnavailableError("atlasd is shutting down");
+  if (auto status = CheckId(submap_id, "submap_id"); !status.ok()) return status;
+  if (!pool_.TryReserve()) {
+    return QueueFullError(params_.queue_capacity);
+  }
+  auto job = db_.With([&](storage::AtlasDb& db) { return db.InsertJob(submap_id, kind); });
+  if (!job.ok()) {
+    pool_.CancelReservation();
+    return job.status();
+  }
+  events_.Publish(*job);
+  logger_->info("event=job_queued job_id={} submap_id={} kind={}", job->job_id, submap_id,
+                static_cast<int>(kind));
+  Enqueue(job->job_id, /*reserved=*/true);
+  return job;
+}
+
+void Coordinator::RefreshView(storage::AtlasDb& db) {
+  // The write stands either way; the next write refreshes again.
+  if (auto status = view_.Refresh(db); !status.ok()) {
+    logger_->error("event=graph_refresh_failed error=\"{}\"", std::string(status.message()));
+  }
 }
 
 absl::StatusOr<storage::AtlasDb::Deleted> Coordinator::Delete(const std::string& submap_id,
@@ -166,28 +225,18 @@ absl::StatusOr<storage::AtlasDb::Deleted> Coordinator::Delete(const std::string&
             common::Printable((*submaps)[i].robot_id), "'; this caller may delete only robot '",
             std::string(only_robot_id), "''s"));
       }
-      for (size_t j = i + 1; j < submaps->size(); ++j) {
-        if ((*submaps)[j].robot_id == (*submaps)[i].robot_id &&
-            (*submaps)[j].hint_kind == storage::PoseHintKind::kOdometry) {
-          successor = (*submaps)[j].submap_id;
-          break;
-        }
-      }
+      const int next = OdometrySuccessor(*submaps, i);
+      if (next >= 0) successor = (*submaps)[next].submap_id;
     }
-    auto result = db.DeleteSubmap(submap_id);
-    if (!result.ok()) return result.status();
-    if (result->versions == 0) {
-      return absl::NotFoundError(absl::StrCat("submap '", submap_id, "' not found"));
-    }
-    if (!successor.empty()) {
-      if (auto relinked = RelinkHintEdges(db, successor); !relinked.ok()) {
-        return relinked.status();
-      }
-    }
+    auto result = db.DeleteSubmap(submap_id, [&](storage::AtlasDb& atlas) -> absl::Status {
+      return successor.empty() ? absl::OkStatus() : InsertHintEdgesOf(atlas, successor);
+    });
+    if (result.ok()) RefreshView(db);
     return result;
   });
   if (!deleted.ok()) return deleted.status();
   cache_.Erase(submap_id);
+  prepared_.Erase(submap_id);
   logger_->info("event=delete submap_id={} versions={} edges={}", submap_id, deleted->versions,
                 deleted->edges);
   return deleted;

@@ -4,8 +4,8 @@
 
 namespace atlas::server {
 
-bool IsHintMethod(const std::string& method) {
-  return method == kRelativeMethod || method == kOdometryMethod;
+bool IsGivenEdgeMethod(const std::string& method) {
+  return method == kRelativeMethod || method == kOdometryMethod || method == kManualMethod;
 }
 
 std::vector<storage::EdgeRecord> OwnHintEdges(const std::vector<storage::SubmapRecord>& submaps,
@@ -47,34 +47,15 @@ std::vector<storage::EdgeRecord> OwnHintEdges(const std::vector<storage::SubmapR
   return edges;
 }
 
-std::vector<storage::EdgeRecord> HintEdgesTouching(
-    const std::vector<storage::SubmapRecord>& submaps, const std::string& submap_id) {
-  std::vector<storage::EdgeRecord> touching;
-  for (size_t i = 0; i < submaps.size(); ++i) {
-    for (auto& edge : OwnHintEdges(submaps, i)) {
-      if (edge.from_submap_id == submap_id || edge.to_submap_id == submap_id) {
-        touching.push_back(std::move(edge));
-      }
+int OdometrySuccessor(const std::vector<storage::SubmapRecord>& submaps, size_t index) {
+  if (submaps[index].hint_kind != storage::PoseHintKind::kOdometry) return -1;
+  for (size_t j = index + 1; j < submaps.size(); ++j) {
+    if (submaps[j].robot_id == submaps[index].robot_id &&
+        submaps[j].hint_kind == storage::PoseHintKind::kOdometry) {
+      return static_cast<int>(j);
     }
   }
-  return touching;
-}
-
-}  // namespace atlas::server
-
-#include "atlas/storage/atlas_db.h"
-
-namespace atlas::server {
-
-absl::StatusOr<uint32_t> RelinkHintEdges(storage::AtlasDb& db, const std::string& submap_id) {
-  auto submaps = db.ListLatestSubmaps();
-  if (!submaps.ok()) return submaps.status();
-  const std::vector<storage::EdgeRecord> desired = HintEdgesTouching(*submaps, submap_id);
-  // One transaction: a crash between removing the old hint edges and adding the new ones must
-  // not leave the submap unlinked.
-  auto replaced = db.ReplaceEdgesOf(submap_id, {kRelativeMethod, kOdometryMethod}, desired);
-  if (!replaced.ok()) return replaced.status();
-  return static_cast<uint32_t>(desired.size());
+  return -1;
 }
 
 }  // namespace atlas::server

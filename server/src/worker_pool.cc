@@ -2,6 +2,7 @@
 
 #include <boost/asio/post.hpp>
 #include <cassert>
+#include <exception>
 
 namespace atlas::server {
 
@@ -25,23 +26,41 @@ void WorkerPool::CancelReservation() {
   if (in_flight_ == 0) idle_.notify_all();
 }
 
-void WorkerPool::Post(std::function<void()> task) {
-  boost::asio::post(pool_, [this, task = std::move(task)]() {
+namespace {
+
+// Runs the task; an exception (bad_alloc, a library's own) goes to the handler, never further.
+void RunGuarded(const std::function<void()>& task, const WorkerPool::ExceptionHandler& handler) {
+  try {
     task();
-    std::lock_guard<std::mutex> lock(mutex_);
-    --in_flight_;
-    if (in_flight_ == 0) idle_.notify_all();
-  });
+  } catch (const std::exception& e) {
+    if (handler) handler(e.what());
+  } catch (...) {
+    if (handler) handler("unknown exception");
+  }
 }
 
-void WorkerPool::SubmitReserved(std::function<void()> task) { Post(std::move(task)); }
+}  // namespace
 
-void WorkerPool::SubmitUnbounded(std::function<void()> task) {
+void WorkerPool::Post(std::function<void()> task, ExceptionHandler on_exception) {
+  boost::asio::post(pool_,
+                    [this, task = std::move(task), on_exception = std::move(on_exception)]() {
+                      RunGuarded(task, on_exception);
+                      std::lock_guard<std::mutex> lock(mutex_);
+                      --in_flight_;
+                      if (in_flight_ == 0) idle_.notify_all();
+                    });
+}
+
+void WorkerPool::SubmitReserved(std::function<void()> task, ExceptionHandler on_exception) {
+  Post(std::move(task), std::move(on_exception));
+}
+
+void WorkerPool::SubmitUnbounded(std::function<void()> task, ExceptionHandler on_exception) {
   {
     std::lock_guard<std::mutex> lock(mutex_);
     ++in_flight_;
   }
-  Post(std::move(task));
+  Post(std::move(task), std::move(on_exception));
 }
 
 bool WorkerPool::WaitIdle(std::chrono::steady_clock::duration timeout) {

@@ -190,7 +190,8 @@ TEST_F(AtlasctlEndToEnd, WalkThrough) {
     EXPECT_TRUE(e.at("scores").is_object());
     const std::set<std::string> ends = {e.at("from").get<std::string>(),
                                         e.at("to").get<std::string>()};
-    if (ends == std::set<std::string>{"geb079", "geb079_b"} && e.at("status") == "accepted") {
+    // The robot's given edge keeps its transform whatever its refinement made of it.
+    if (ends == std::set<std::string>{"geb079", "geb079_b"} && e.at("method") == "relative") {
       found_relative = true;
       // T_from_to maps to's coordinates into from's frame.
       Eigen::Matrix4d expected = Eigen::Matrix4d::Identity();

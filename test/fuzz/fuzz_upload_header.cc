@@ -92,7 +92,10 @@ extern "C" int LLVMFuzzerInitialize(int* /*argc*/, char*** /*argv*/) {
   if (!db.ok()) Fail(db.status().ToString());
   auto logger =
       std::make_shared<spdlog::logger>("fuzz", std::make_shared<spdlog::sinks::null_sink_mt>());
-  fixture.coordinator = new Coordinator(Coordinator::Params{}, std::move(*db), logger);
+  auto aligner = atlas::alignment::Aligner::Create(atlas::alignment::AlignerParams{});
+  if (!aligner.ok()) Fail(aligner.status().ToString());
+  fixture.coordinator =
+      new Coordinator(Coordinator::Params{}, std::move(*db), std::move(*aligner), logger);
   if (auto started = fixture.coordinator->Start(); !started.ok()) Fail(started.ToString());
   storage::SubmapRecord reference;
   reference.robot_id = "r0";

@@ -13,6 +13,7 @@
 #include <sys/wait.h>
 
 #include <Eigen/Geometry>
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -35,6 +36,8 @@ using alignment::Box;
 using alignment::Transform;
 
 constexpr auto kWait = std::chrono::seconds(30);
+// Jobs align against stored submaps (tens of seconds each on a loaded machine).
+constexpr auto kJobWait = std::chrono::seconds(600);
 
 v1::Matrix4 MatrixProto(const Eigen::Matrix4d& m) {
   v1::Matrix4 out;
@@ -149,7 +152,7 @@ class AtlasdIntegrationTest : public ::testing::Test {
   }
 
   v1::Job WaitForJob(uint64_t job_id) {
-    const auto deadline = std::chrono::steady_clock::now() + kWait;
+    const auto deadline = std::chrono::steady_clock::now() + kJobWait;
     v1::Job job;
     while (std::chrono::steady_clock::now() < deadline) {
       grpc::ClientContext context;
@@ -165,7 +168,7 @@ class AtlasdIntegrationTest : public ::testing::Test {
   }
 
   bool WaitNoActiveJobs() {
-    const auto deadline = std::chrono::steady_clock::now() + kWait;
+    const auto deadline = std::chrono::steady_clock::now() + kJobWait;
     while (std::chrono::steady_clock::now() < deadline) {
       grpc::ClientContext context;
       v1::ListJobsRequest request;
@@ -309,7 +312,8 @@ TEST_F(AtlasdIntegrationTest, UploadQueryRestartRefuseSecondAndSurviveKill9) {
   const Cut a0 = MakeCut("a0", "robot-a", Slab(0.0, 0.45, 0.0, 1.0), GridPose(1, 10, -5, 0));
   const Cut a1 = MakeCut("a1", "robot-a", Slab(0.3, 0.75, 0.0, 1.0), GridPose(0, 3, 7, 0));
   const Cut a2 = MakeCut("a2", "robot-a", Slab(0.6, 1.0, 0.0, 1.0), GridPose(2, -20, 4, 1));
-  // Robot B: two overlapping slabs along y, linked by its own odometry.
+  // Robot B: two overlapping slabs along y, linked by its own odometry; they overlap robot A's,
+  // so the full search joins them to A.
   const Transform T_odom_map = GridPose(3, 7, 7, 0);
   const Cut b0 = MakeCut("b0", "robot-b", Slab(0.0, 1.0, 0.0, 0.6), GridPose(0, -4, 0, 0));
   const Cut b1 = MakeCut("b1", "robot-b", Slab(0.0, 1.0, 0.4, 1.0), GridPose(1, 6, 2, 0));
@@ -326,7 +330,7 @@ TEST_F(AtlasdIntegrationTest, UploadQueryRestartRefuseSecondAndSurviveKill9) {
     ASSERT_EQ(done.state(), v1::JOB_STATE_DONE) << job << " " << done.reason();
   }
 
-  // Component A, default reference = anchor of the largest component = a0.
+  // One component, default reference = anchor of the largest component = a0.
   const Box box_a_map = Box::FromCorners(Eigen::Vector3d(At(0, 0.2), At(1, 0.1), At(2, 0.0)),
                                          Eigen::Vector3d(At(0, 0.8), At(1, 0.9), At(2, 1.0)));
   const Transform T_a0_map = a0.T_map_submap.inverse();
@@ -334,21 +338,21 @@ TEST_F(AtlasdIntegrationTest, UploadQueryRestartRefuseSecondAndSurviveKill9) {
   ASSERT_TRUE(region_a.status.ok()) << region_a.status.error_message();
   EXPECT_EQ(region_a.info.reference_submap_id(), "a0");
   EXPECT_EQ(region_a.info.component_id(), "a0");
-  EXPECT_EQ(region_a.info.submap_ids_size(), 3);
+  EXPECT_EQ(region_a.info.submap_ids_size(), 5);
   EXPECT_NEAR(region_a.info.resolution(), resolution_, 1e-9);
   {
     auto tree = alignment::DecodeOctree(region_a.bytes, alignment::OctreeFormat::kBinary);
     ASSERT_TRUE(tree.ok()) << tree.status();
     ExpectRegionMatchesOriginal(**tree, box_a_map, T_a0_map, {&a0, &a1, &a2});
   }
-  // Component B, in b0's frame.
+  // The same component in b0's frame.
   const Box box_b_map = Box::FromCorners(Eigen::Vector3d(At(0, 0.3), At(1, 0.2), At(2, 0.0)),
                                          Eigen::Vector3d(At(0, 0.7), At(1, 0.8), At(2, 1.0)));
   const Transform T_b0_map = b0.T_map_submap.inverse();
   const Region region_b = Query(alignment::TransformBox(T_b0_map, box_b_map), "b0");
   ASSERT_TRUE(region_b.status.ok()) << region_b.status.error_message();
-  EXPECT_EQ(region_b.info.component_id(), "b0");
-  EXPECT_EQ(region_b.info.submap_ids_size(), 2);
+  EXPECT_EQ(region_b.info.component_id(), "a0");
+  EXPECT_EQ(region_b.info.submap_ids_size(), 5);
   {
     auto tree = alignment::DecodeOctree(region_b.bytes, alignment::OctreeFormat::kBinary);
     ASSERT_TRUE(tree.ok()) << tree.status();
@@ -428,10 +432,13 @@ TEST_F(AtlasdIntegrationTest, UploadQueryRestartRefuseSecondAndSurviveKill9) {
   EXPECT_EQ(versions.size(), 7u);
   EXPECT_EQ(versions.count("c0"), 1u);
   EXPECT_EQ(versions.count("planted"), 1u);
-  // The requeued relative job linked again: component A still holds three submaps.
+  // The requeued relative job linked again: the component still holds robot A's and B's.
   const Region region_a_after = Query(alignment::TransformBox(T_a0_map, box_a_map), "a0");
   ASSERT_TRUE(region_a_after.status.ok());
-  EXPECT_EQ(region_a_after.info.submap_ids_size(), 3);
+  const auto& ids = region_a_after.info.submap_ids();
+  for (const char* id : {"a0", "a1", "a2", "b0", "b1"}) {
+    EXPECT_NE(std::find(ids.begin(), ids.end(), id), ids.end()) << id;
+  }
   const std::optional<int> final_stop = StopAtlasd(first_, SIGTERM, kWait);
   ASSERT_TRUE(final_stop.has_value());
   EXPECT_TRUE(WIFEXITED(*final_stop) && WEXITSTATUS(*final_stop) == 0);

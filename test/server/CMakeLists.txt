@@ -7,12 +7,14 @@ endif()
 atlas_add_test(test_server_units
   SOURCES
     access_policy_test.cc
+    candidates_test.cc
     config_test.cc
     error_mapping_test.cc
     conversions_test.cc
     graph_model_test.cc
     hint_edges_test.cc
     octree_cache_test.cc
+    prepared_cache_test.cc
     region_budget_test.cc
     worker_pool_test.cc
   LIBS atlas_server atlas_client atlas_common)
@@ -36,3 +38,10 @@ if(TARGET atlas_client)
   target_compile_definitions(test_server_security
     PRIVATE ATLAS_MAKE_TEST_CERTS="${ATLAS_MAKE_TEST_CERTS}")
 endif()
+
+# Alignment through the worker pool on real map crops (seconds per pair, so a test of its own).
+atlas_add_test(test_server_align
+  SOURCES
+    job_runner_test.cc
+    server_align_test.cc
+  LIBS atlas_server)

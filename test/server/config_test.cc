@@ -2,6 +2,8 @@
 
 #include <gtest/gtest.h>
 
+#include <filesystem>
+#include <fstream>
 #include <string>
 #include <vector>
 
@@ -13,6 +15,7 @@ TEST(ConfigTest, ValidYamlOverridesDefaults) {
       "listen: 127.0.0.1:6000\n"
       "db: /tmp/x.db\n"
       "workers: 3\n"
+      "cores: 3\n"
       "queue_capacity: 17\n"
       "max_upload_bytes: 1000\n"
       "cache_bytes: 0\n"
@@ -296,6 +299,124 @@ TEST(ConfigTest, TlsFilesThatCannotBeReadAreNamed) {
   EXPECT_EQ(status.code(), absl::StatusCode::kNotFound);
   EXPECT_NE(status.message().find("tls.cert_file"), std::string_view::npos) << status;
   EXPECT_NE(status.message().find("/nonexistent/server.crt"), std::string_view::npos) << status;
+}
+
+TEST(ConfigTest, AlignSectionIsParsedAndChecked) {
+  auto config = ParseConfigYaml(
+      "cores: 4\n"
+      "workers: 2\n"
+      "align:\n"
+      "  method: yaw-search\n"
+      "  time_budget_seconds: 90\n"
+      "  pair_time_budget_seconds: 12.5\n"
+      "  max_candidates: 3\n"
+      "  threads_per_alignment: 2\n"
+      "  prepared_cache_bytes: 1000\n",
+      ServerConfig{});
+  ASSERT_TRUE(config.ok()) << config.status();
+  EXPECT_EQ(config->align.method, "yaw-search");
+  EXPECT_DOUBLE_EQ(config->align.time_budget_seconds, 90.0);
+  EXPECT_DOUBLE_EQ(config->align.pair_time_budget_seconds, 12.5);
+  EXPECT_EQ(config->align.max_candidates, 3);
+  EXPECT_EQ(config->align.threads_per_alignment, 2);
+  EXPECT_EQ(config->align.prepared_cache_bytes, 1000u);
+  EXPECT_TRUE(ValidateConfig(*config).ok()) << ValidateConfig(*config);
+  EXPECT_EQ(EffectiveWorkers(*config), 2);
+}
+
+TEST(ConfigTest, AlignSectionErrorsNameTheDottedKey) {
+  for (const auto& [yaml, key] : std::vector<std::pair<std::string, std::string>>{
+           {"align:\n  max_candidatez: 3\n", "align.max_candidatez"},
+           {"align:\n  max_candidates: many\n", "align.max_candidates"},
+           {"align:\n  time_budget_seconds: [1]\n", "align.time_budget_seconds"},
+           {"align: 3\n", "align"}}) {
+    auto config = ParseConfigYaml(yaml, ServerConfig{});
+    ASSERT_FALSE(config.ok()) << yaml;
+    EXPECT_NE(config.status().message().find("'" + key + "'"), std::string::npos)
+        << config.status().message();
+  }
+  ServerConfig bad;
+  bad.align.method = "magic";
+  EXPECT_NE(ValidateConfig(bad).message().find("'align.method'"), std::string::npos);
+  bad = {};
+  bad.align.max_candidates = 0;
+  EXPECT_NE(ValidateConfig(bad).message().find("'align.max_candidates'"), std::string::npos);
+  bad = {};
+  bad.align.pair_time_budget_seconds = 0;
+  EXPECT_NE(ValidateConfig(bad).message().find("'align.pair_time_budget_seconds'"),
+            std::string::npos);
+}
+
+TEST(ConfigTest, ThreadBudgetNeverExceedsTheCoresGiven) {
+  ServerConfig config;
+  config.cores = 4;
+  config.align.threads_per_alignment = 2;
+  EXPECT_EQ(EffectiveWorkers(config), 2);  // derived: 4 cores / 2 threads
+  config.workers = 2;
+  EXPECT_TRUE(ValidateConfig(config).ok());
+  config.workers = 3;  // 3 x 2 > 4
+  const absl::Status status = ValidateConfig(config);
+  ASSERT_FALSE(status.ok());
+  EXPECT_NE(status.message().find("'workers'"), std::string::npos) << status.message();
+  config.workers = 0;
+  config.align.threads_per_alignment = 5;
+  EXPECT_NE(ValidateConfig(config).message().find("'align.threads_per_alignment'"),
+            std::string::npos);
+}
+
+TEST(ConfigTest, EveryKeyHasAFlagAndFlagsOverrideTheFile) {
+  const std::string dir = std::filesystem::temp_directory_path() / "atlas_config_test";
+  std::filesystem::create_directories(dir);
+  const std::string file = dir + "/atlasd.yaml";
+  std::ofstream(file) << "shutdown_grace_seconds: 3\nalign:\n  max_candidates: 5\n";
+  const char* argv[] = {"atlasd",     "--config",
+                        file.c_str(), "--align-method",
+                        "yaw-search", "--align-threads",
+                        "1",          "--cores",
+                        "2",          "--shutdown-grace-seconds",
+                        "1.5",        "--align-max-candidates",
+                        "7"};
+  const CommandLine line = ParseCommandLine(13, argv);
+  ASSERT_FALSE(line.exit_code.has_value()) << line.exit_message;
+  EXPECT_EQ(line.config.align.method, "yaw-search");
+  EXPECT_EQ(line.config.align.threads_per_alignment, 1);
+  EXPECT_EQ(line.config.cores, 2);
+  EXPECT_DOUBLE_EQ(line.config.shutdown_grace_seconds, 1.5);
+  EXPECT_EQ(line.config.align.max_candidates, 7);
+
+  const char* bad[] = {"atlasd", "--align-max-candidates", "lots"};
+  const CommandLine refused = ParseCommandLine(3, bad);
+  ASSERT_TRUE(refused.exit_code.has_value());
+  EXPECT_NE(refused.exit_message.find("align.max_candidates"), std::string::npos)
+      << refused.exit_message;
+  std::filesystem::remove_all(dir);
+}
+
+TEST(ConfigTest, AlignerParamsComeFromTheParamsFileAndTheSection) {
+  const std::string dir = std::filesystem::temp_directory_path() / "atlas_params_test";
+  std::filesystem::create_directories(dir);
+  AlignConfig align;
+  align.method = "default";
+  align.pair_time_budget_seconds = 7;
+  align.threads_per_alignment = 1;
+  auto defaults = AlignerParamsFromConfig(align);
+  ASSERT_TRUE(defaults.ok()) << defaults.status();
+  EXPECT_DOUBLE_EQ(defaults->time_budget_seconds, 7.0);
+  EXPECT_EQ(defaults->threads, 1);
+
+  align.params_file = dir + "/params.json";
+  std::ofstream(align.params_file) << R"({"time_budget_seconds": 99, "no_such": {"key": 1}})";
+  auto unknown = AlignerParamsFromConfig(align);
+  ASSERT_FALSE(unknown.ok());
+  EXPECT_NE(unknown.status().message().find("'align.params_file'"), std::string::npos);
+  EXPECT_NE(unknown.status().message().find("no_such.key"), std::string::npos)
+      << unknown.status().message();
+
+  std::ofstream(align.params_file) << "{not json";
+  EXPECT_FALSE(AlignerParamsFromConfig(align).ok());
+  align.params_file = dir + "/missing.json";
+  EXPECT_FALSE(AlignerParamsFromConfig(align).ok());
+  std::filesystem::remove_all(dir);
 }
 
 }  // namespace

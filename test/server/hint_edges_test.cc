@@ -61,10 +61,19 @@ TEST(HintEdgesTest, OdometryLinksThePreviousOdometrySubmapOfTheSameRobot) {
   EXPECT_EQ(edges[0].method, "odometry");
   EXPECT_TRUE(edges[0].T_from_to.isApprox((T_odom_1.inverse() * T_odom_3).matrix(), 1e-12));
 
-  const auto touching = HintEdgesTouching(submaps, "s1");
-  ASSERT_EQ(touching.size(), 1u);
-  EXPECT_EQ(touching[0].to_submap_id, "s3");
-  EXPECT_TRUE(HintEdgesTouching(submaps, "other").empty());
+  // s3 follows s1 (the unknown pose of the same robot in between is no odometry link).
+  EXPECT_EQ(OdometrySuccessor(submaps, 0), 3);
+  EXPECT_EQ(OdometrySuccessor(submaps, 1), -1);  // the other robot's only submap
+  EXPECT_EQ(OdometrySuccessor(submaps, 2), -1);  // an unknown pose has no odometry successor
+  EXPECT_EQ(OdometrySuccessor(submaps, 3), -1);
+}
+
+TEST(HintEdgesTest, GivenMethodsAreTheHintsAndTheAdminsLinks) {
+  EXPECT_TRUE(IsGivenEdgeMethod("relative"));
+  EXPECT_TRUE(IsGivenEdgeMethod("odometry"));
+  EXPECT_TRUE(IsGivenEdgeMethod("manual"));
+  EXPECT_FALSE(IsGivenEdgeMethod("default"));
+  EXPECT_FALSE(IsGivenEdgeMethod("refine:default"));
 }
 
 }  // namespace

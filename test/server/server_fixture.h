@@ -117,9 +117,10 @@ inline Fetched FetchSubmap(v1::AtlasService::Stub& stub, const std::string& id,
   return DrainChunks(*reader, info);
 }
 
-// Polls until the job is done or failed; bounded by `timeout`.
+// Polls until the job is done or failed; bounded by `timeout`. Jobs refine or align against stored
+// submaps: on a loaded 2-core machine that takes minutes.
 inline v1::Job WaitForJob(v1::AtlasService::Stub& stub, uint64_t job_id,
-                          std::chrono::seconds timeout = std::chrono::seconds(30)) {
+                          std::chrono::seconds timeout = std::chrono::seconds(600)) {
   const auto deadline = std::chrono::steady_clock::now() + timeout;
   v1::Job job;
   while (std::chrono::steady_clock::now() < deadline) {
@@ -144,6 +145,7 @@ class ServerTest : public ::testing::Test {
     config_.listen = "127.0.0.1:0";
     config_.db = dir_ + "/atlas.db";
     config_.workers = 2;
+    config_.cores = 2;  // the thread budget holds on a machine with fewer cores too
     config_.shutdown_grace_seconds = 5;
   }
   void TearDown() override {
@@ -158,6 +160,12 @@ class ServerTest : public ::testing::Test {
     server_ = std::move(*server);
     channel_ = grpc::CreateChannel(server_->address(), grpc::InsecureChannelCredentials());
     stub_ = v1::AtlasService::NewStub(channel_);
+  }
+  v1::GetGraphResponse Graph() {
+    grpc::ClientContext context;
+    v1::GetGraphResponse graph;
+    EXPECT_TRUE(stub_->GetGraph(&context, v1::GetGraphRequest(), &graph).ok());
+    return graph;
   }
   std::vector<v1::SubmapInfo> List() {
     grpc::ClientContext context;

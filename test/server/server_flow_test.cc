@@ -12,6 +12,8 @@ namespace atlas::server::testing {
 namespace {
 
 const std::string kGeb079 = std::string(ATLAS_TEST_DATA_DIR) + "/geb079.bt";
+// Another building: aligned against geb079, it matches nothing and stays apart.
+const std::string kFr078 = std::string(ATLAS_TEST_DATA_DIR) + "/fr_078_tidyup.bt";
 
 Eigen::Matrix4d Shift(double x, double y, double z, double yaw = 0.0) {
   Eigen::Isometry3d t = Eigen::Isometry3d::Identity();
@@ -27,9 +29,10 @@ class FlowTest : public ServerTest {
     StartServer();
     octree_ = ReadFileBytes(kGeb079);
   }
-  uint64_t UploadOk(const v1::UploadHeader& header) {
+  uint64_t UploadOk(const v1::UploadHeader& header) { return UploadOk(header, octree_); }
+  uint64_t UploadOk(const v1::UploadHeader& header, const std::string& octree) {
     v1::UploadSubmapResponse response;
-    const grpc::Status status = Upload(*stub_, header, octree_, &response);
+    const grpc::Status status = Upload(*stub_, header, octree, &response);
     EXPECT_TRUE(status.ok()) << status.error_message();
     EXPECT_NE(response.job_id(), 0u);
     return response.job_id();
@@ -41,12 +44,6 @@ class FlowTest : public ServerTest {
     *header.mutable_pose()->mutable_relative()->mutable_t_reference_submap() =
         MatrixProto(T_reference_submap);
     return header;
-  }
-  v1::GetGraphResponse Graph() {
-    grpc::ClientContext context;
-    v1::GetGraphResponse graph;
-    EXPECT_TRUE(stub_->GetGraph(&context, v1::GetGraphRequest(), &graph).ok());
-    return graph;
   }
   std::string octree_;
 };
@@ -99,14 +96,17 @@ TEST_F(FlowTest, WatchJobsSeesAJobMoveToDone) {
   EXPECT_EQ(states.back(), v1::JOB_STATE_DONE);
   EXPECT_GE(states.size(), 2u);  // it was seen before it was done
   EXPECT_EQ(states.front(), v1::JOB_STATE_QUEUED);
-  EXPECT_NE(outcome.find("align: skipped"), std::string::npos) << outcome;
+  EXPECT_NE(outcome.find("full search: "), std::string::npos) << outcome;
 }
 
 TEST_F(FlowTest, RelativeHintsBuildTheGraphAndRegionsUseIt) {
   ASSERT_EQ(WaitForJob(*stub_, UploadOk(Header("robot-a", "a"))).state(), v1::JOB_STATE_DONE);
-  const Eigen::Matrix4d T_a_b = Shift(30.0, 0, 0);
+  // 40 m above: no overlap, so the refinement refuses and the robot's word stays, flagged.
+  const Eigen::Matrix4d T_a_b = Shift(30.0, 0, 40.0);
   ASSERT_EQ(WaitForJob(*stub_, UploadOk(Relative("b", "a", T_a_b))).state(), v1::JOB_STATE_DONE);
-  ASSERT_EQ(WaitForJob(*stub_, UploadOk(Header("robot-c", "c"))).state(), v1::JOB_STATE_DONE);
+  const v1::Job c = WaitForJob(*stub_, UploadOk(Header("robot-c", "c"), ReadFileBytes(kFr078)),
+                               std::chrono::seconds(300));
+  ASSERT_EQ(c.state(), v1::JOB_STATE_DONE) << c.reason();
 
   const v1::GetGraphResponse graph = Graph();
   ASSERT_EQ(graph.nodes_size(), 3);
@@ -114,7 +114,7 @@ TEST_F(FlowTest, RelativeHintsBuildTheGraphAndRegionsUseIt) {
   EXPECT_EQ(graph.edges(0).from_submap_id(), "a");
   EXPECT_EQ(graph.edges(0).to_submap_id(), "b");
   EXPECT_EQ(graph.edges(0).method(), "relative");
-  EXPECT_EQ(graph.edges(0).status(), v1::EDGE_STATUS_ACCEPTED);
+  EXPECT_EQ(graph.edges(0).status(), v1::EDGE_STATUS_UNVERIFIED);
   ASSERT_EQ(graph.components_size(), 2);
   EXPECT_EQ(graph.components(0).anchor_submap_id(), "a");
   EXPECT_EQ(graph.components(0).submap_ids_size(), 2);
@@ -122,6 +122,7 @@ TEST_F(FlowTest, RelativeHintsBuildTheGraphAndRegionsUseIt) {
     if (node.submap_id() == "b") {
       EXPECT_EQ(node.component_id(), "a");
       EXPECT_NEAR(node.pose().m(3), 30.0, 1e-9);
+      EXPECT_NEAR(node.pose().m(11), 40.0, 1e-9);
     }
     if (node.submap_id() == "c") {
       EXPECT_EQ(node.component_id(), "c");
@@ -135,6 +136,7 @@ TEST_F(FlowTest, RelativeHintsBuildTheGraphAndRegionsUseIt) {
   v1::QueryRegionRequest request;
   *request.mutable_box() = info.bounding_box();
   request.mutable_box()->mutable_max()->set_x(info.bounding_box().max().x() + 30.0);
+  request.mutable_box()->mutable_max()->set_z(info.bounding_box().max().z() + 40.0);
   v1::RegionInfo region;
   const Fetched merged = FetchRegion(*stub_, request, &region);  // default: largest component
   ASSERT_TRUE(merged.status.ok()) << merged.status.error_message();
@@ -204,7 +206,7 @@ TEST_F(FlowTest, RepeatedRegionQueryFromPlacedSubmapsGivesTheSameMap) {
 
 TEST_F(FlowTest, OdometryChainLinksConsecutiveSubmapsOfOneRobot) {
   const Eigen::Matrix4d T_odom_1 = Shift(1, 2, 0, 0.3);
-  const Eigen::Matrix4d T_odom_2 = Shift(5, -1, 0, 1.1);
+  const Eigen::Matrix4d T_odom_2 = Shift(5, -1, 40, 1.1);  // no overlap: stays unverified
   for (const auto& [id, pose] : {std::make_pair("o1", T_odom_1), std::make_pair("o2", T_odom_2)}) {
     v1::UploadHeader header = Header("robot-o", id);
     *header.mutable_pose()->mutable_odometry()->mutable_t_odom_submap() = MatrixProto(pose);
@@ -224,15 +226,15 @@ TEST_F(FlowTest, OdometryChainLinksConsecutiveSubmapsOfOneRobot) {
 
 TEST_F(FlowTest, ReuploadIsANewVersionAndReplacesItsHintEdges) {
   ASSERT_EQ(WaitForJob(*stub_, UploadOk(Header("robot-a", "a"))).state(), v1::JOB_STATE_DONE);
-  ASSERT_EQ(WaitForJob(*stub_, UploadOk(Relative("b", "a", Shift(1, 0, 0)))).state(),
+  ASSERT_EQ(WaitForJob(*stub_, UploadOk(Relative("b", "a", Shift(0, 0, 40)))).state(),
             v1::JOB_STATE_DONE);
   v1::UploadSubmapResponse response;
-  ASSERT_TRUE(Upload(*stub_, Relative("b", "a", Shift(2, 0, 0)), octree_, &response).ok());
+  ASSERT_TRUE(Upload(*stub_, Relative("b", "a", Shift(0, 0, 50)), octree_, &response).ok());
   EXPECT_EQ(response.version(), 2u);
   ASSERT_EQ(WaitForJob(*stub_, response.job_id()).state(), v1::JOB_STATE_DONE);
   const v1::GetGraphResponse graph = Graph();
   ASSERT_EQ(graph.edges_size(), 1);  // the old hint edge was replaced, not kept beside
-  EXPECT_NEAR(graph.edges(0).transform().m(3), 2.0, 1e-9);
+  EXPECT_NEAR(graph.edges(0).transform().m(11), 50.0, 1e-9);
   const auto submaps = List();
   ASSERT_EQ(submaps.size(), 2u);
   for (const auto& info : submaps) {
@@ -244,7 +246,7 @@ TEST_F(FlowTest, ReuploadIsANewVersionAndReplacesItsHintEdges) {
 
 TEST_F(FlowTest, DeleteRemovesTheSubmapAndItsEdges) {
   ASSERT_EQ(WaitForJob(*stub_, UploadOk(Header("robot-a", "a"))).state(), v1::JOB_STATE_DONE);
-  ASSERT_EQ(WaitForJob(*stub_, UploadOk(Relative("b", "a", Shift(1, 0, 0)))).state(),
+  ASSERT_EQ(WaitForJob(*stub_, UploadOk(Relative("b", "a", Shift(0, 0, 40)))).state(),
             v1::JOB_STATE_DONE);
   grpc::ClientContext context;
   v1::DeleteSubmapRequest request;

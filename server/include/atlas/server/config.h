@@ -11,9 +11,21 @@
 #include <vector>
 
 #include "absl/status/statusor.h"
+#include "atlas/alignment/aligner_params.h"
 #include "atlas/server/access_policy.h"
 
 namespace atlas::server {
+
+// The `align:` section: how the worker pool aligns each upload.
+struct AlignConfig {
+  std::string method = "default";  // one of alignment::Aligner::MethodNames()
+  std::string params_file;  // JSON of aligner parameters (nested objects = dotted keys); "" = none
+  double time_budget_seconds = 300.0;            // wall clock of one job (every pair together), s
+  double pair_time_budget_seconds = 30.0;        // wall clock of one Align()/Refine() call, s
+  int max_candidates = 8;                        // stored submaps one upload is aligned against
+  int threads_per_alignment = 1;                 // threads of one Align()/Refine() call
+  uint64_t prepared_cache_bytes = 512ull << 20;  // prepared-map cache capacity, bytes
+};
 
 // TLS of the listening port. The server reads the files at start-up (LoadTlsFiles) unless the
 // PEM text is set already.
@@ -45,6 +57,8 @@ struct ServerConfig {
   uint64_t max_watchers = 256;     // WatchJobs streams open at once (beyond: RESOURCE_EXHAUSTED)
   std::string log_level = "info";  // trace, debug, info, warn, error, critical, off
   double shutdown_grace_seconds = 10.0;  // SIGINT/SIGTERM: time for running jobs to finish, s
+  int cores = 0;  // cores atlasd may use (workers x align.threads_per_alignment); 0 = all
+  AlignConfig align;
   // on: every RPC needs a bearer token from `tokens`. off is allowed on loopback addresses only.
   bool auth = false;
   std::vector<TokenEntry> tokens;  // accepted tokens (only their SHA-256 digests)
@@ -74,8 +88,17 @@ struct HostPort {
 };
 absl::StatusOr<HostPort> ParseHostPort(const std::string& address);
 
-// The worker count actually used (0 resolved to the number of cores, at least 1).
+// The cores actually given: `cores`, or the machine's when 0 (at least 1).
+int EffectiveCores(const ServerConfig& config);
+// The worker count actually used: `workers`, or when 0 as many as the cores hold alignments of
+// align.threads_per_alignment threads (at least 1). ValidateConfig refuses an explicit count
+// whose threads exceed the cores.
 int EffectiveWorkers(const ServerConfig& config);
+
+// The aligner's parameters: the params file (read here) with the section's method, pair time
+// budget and threads over it. INVALID_ARGUMENT naming the file and key for an unreadable file,
+// bad JSON or a parameter the aligner refuses.
+absl::StatusOr<alignment::AlignerParams> AlignerParamsFromConfig(const AlignConfig& align);
 
 // atlasd's command line, parsed (the config file is read here too: this is the one place that
 // touches flags and files for configuration).

@@ -44,6 +44,8 @@ v1::PoseHint PoseHintToProto(const storage::SubmapRecord& submap);
 v1::SubmapInfo SubmapInfoToProto(const storage::SubmapRecord& submap,
                                  const std::string& component_id);
 v1::Job JobToProto(const storage::JobRecord& job);
+v1::EdgeStatus EdgeStatusToProto(storage::EdgeStatus status);
+// Every field; information is left empty when unknown (all zero).
 v1::GraphEdge EdgeToProto(const storage::EdgeRecord& edge);
 
 }  // namespace atlas::server

@@ -1,8 +1,10 @@
 // The coordinator owns the flow of the atlas: validate and store an upload together with its job
-// (one transaction), queue the job on the bounded worker pool, serve reads, region maps and the
-// graph, and stop cleanly. It speaks storage and alignment types; the gRPC layer converts.
+// (one transaction), queue the job on the bounded worker pool (where the aligner links it into
+// the atlas), serve reads, region maps and the graph, and stop cleanly. It speaks storage and
+// alignment types; the gRPC layer converts.
 //
-// Thread safety: thread-safe. The database connection is shared behind one mutex (LockedDb).
+// Thread safety: thread-safe. The database connection is shared behind one mutex (LockedDb);
+// holding it is also what serialises the jobs' commit steps and the graph refreshes after them.
 #pragma once
 
 #include <atomic>
@@ -15,11 +17,14 @@
 #include <vector>
 
 #include "absl/status/statusor.h"
+#include "atlas/alignment/aligner.h"
+#include "atlas/server/atlas_view.h"
 #include "atlas/server/graph_model.h"
 #include "atlas/server/job_events.h"
 #include "atlas/server/job_runner.h"
 #include "atlas/server/locked_db.h"
 #include "atlas/server/octree_cache.h"
+#include "atlas/server/prepared_cache.h"
 #include "atlas/server/region_service.h"
 #include "atlas/server/worker_pool.h"
 #include "atlas/storage/atlas_db.h"
@@ -33,22 +38,27 @@ namespace atlas::server {
 class Coordinator {
  public:
   struct Params {
-    int workers = 1;                           // worker threads
-    int queue_capacity = 256;                  // jobs queued or running at once
-    uint64_t max_upload_bytes = 512ull << 20;  // largest octree upload, bytes
-    uint64_t cache_bytes = 1ull << 30;         // decoded-octree cache, bytes
-    int region_threads = 1;                    // threads fusing the parts of one region query
-    RegionLimits region_limits;                // what one region query may build and return
+    int workers = 1;                               // worker threads
+    int queue_capacity = 256;                      // jobs queued or running at once
+    uint64_t max_upload_bytes = 512ull << 20;      // largest octree upload, bytes
+    uint64_t cache_bytes = 1ull << 30;             // decoded-octree cache, bytes
+    int region_threads = 1;                        // threads fusing the parts of one region query
+    uint64_t prepared_cache_bytes = 512ull << 20;  // prepared-map cache, bytes
+    RegionLimits region_limits;                    // what one region query may build and return
+    JobLimits jobs;                                // time budget, candidates, threads per job
   };
+  // `aligner`: created (and so validated) from the configuration at start-up.
   Coordinator(const Params& params, std::unique_ptr<storage::AtlasDb> db,
-              std::shared_ptr<spdlog::logger> logger);
+              alignment::Aligner aligner, std::shared_ptr<spdlog::logger> logger);
   ~Coordinator();  // Shutdown(0 s) if not done
   Coordinator(const Coordinator&) = delete;
   Coordinator& operator=(const Coordinator&) = delete;
 
-  // Queues again the jobs a previous run left queued or running.
+  // Publishes the stored graph and queues again the jobs a previous run left queued or running.
   absl::Status Start();
-  // Stops taking uploads, lets running jobs finish (or requeue) within `grace`, joins the pool.
+  // Stops taking uploads and starting jobs, lets running jobs finish within `grace`, then
+  // cancels the alignments still running (their jobs are queued again for the next start) and
+  // joins the pool.
   void Shutdown(std::chrono::milliseconds grace);
 
   // `submap`: ids, format and hint filled; the rest is computed here. Errors: INVALID_ARGUMENT
@@ -64,6 +74,9 @@ class Coordinator {
   // submap belongs to that robot (checked under the same lock as the delete).
   absl::StatusOr<storage::AtlasDb::Deleted> Delete(const std::string& submap_id,
                                                    std::string_view only_robot_id = {});
+  // Queues a job of `kind` (e.g. kRealign) for the submap's latest version. Errors: NOT_FOUND
+  // (unknown id), RESOURCE_EXHAUSTED (job queue full), UNAVAILABLE (stopping).
+  absl::StatusOr<storage::JobRecord> QueueJob(const std::string& submap_id, storage::JobKind kind);
   absl::StatusOr<std::pair<storage::SubmapRecord, std::string>> GetSubmap(
       const std::string& submap_id, uint32_t version);
   // Latest versions (optionally of one robot) with their components.
@@ -85,6 +98,8 @@ class Coordinator {
 
   JobEvents& events() { return events_; }
   OctreeCache& cache() { return cache_; }
+  PreparedCache& prepared() { return prepared_; }
+  AtlasView& view() { return view_; }
   RegionService& regions() { return regions_; }
   const Params& params() const { return params_; }
   int workers() const { return pool_.threads(); }
@@ -92,12 +107,18 @@ class Coordinator {
 
  private:
   void Enqueue(uint64_t job_id, bool reserved);
+  // Publishes the graph after a write; the caller holds the connection.
+  void RefreshView(storage::AtlasDb& db);
 
   const Params params_;
   std::shared_ptr<spdlog::logger> logger_;
   LockedDb db_;
   OctreeCache cache_;
+  PreparedCache prepared_;
+  AtlasView view_;
   JobEvents events_;
+  const alignment::Aligner aligner_;
+  alignment::CancelToken cancel_;  // set once the shutdown grace is over
   std::atomic<bool> stopping_{false};
   JobRunner runner_;
   RegionService regions_;

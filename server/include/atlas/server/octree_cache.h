@@ -3,23 +3,20 @@
 // version is a new key, so a cached tree is never stale. The variant tells apart derived trees of
 // one version (e.g. the submap already placed in a region frame); "" is the decoded submap.
 //
-// Thread safety: thread-safe (one mutex). Trees are shared read-only (shared_ptr<const>), so an
-// evicted tree stays alive while a query still uses it. Loading runs outside the lock.
+// Thread safety: thread-safe (ByteLru's mutex). Trees are shared read-only (shared_ptr<const>), so
+// an evicted tree stays alive while a query still uses it. Loading runs outside the lock.
 #pragma once
 
 #include <octomap/OcTree.h>
 
 #include <cstdint>
 #include <functional>
-#include <list>
-#include <map>
 #include <memory>
-#include <mutex>
 #include <string>
 #include <tuple>
-#include <utility>
 
 #include "absl/status/statusor.h"
+#include "atlas/server/byte_lru.h"
 
 namespace atlas::server {
 
@@ -33,7 +30,7 @@ class OctreeCache {
 
   explicit OctreeCache(const Params& params);
 
-  // The cached tree, or nullptr (and counts a miss).
+  // The cached tree, or nullptr.
   TreePtr Get(const std::string& submap_id, uint32_t version, const std::string& variant = "");
   // Stores the tree (replacing the same key), evicting the least recently used entries until it
   // fits. A tree larger than the capacity is not stored.
@@ -45,31 +42,16 @@ class OctreeCache {
   void Erase(const std::string& submap_id);  // every version and variant
   void Clear();
 
-  uint64_t bytes() const;
-  uint64_t capacity_bytes() const { return params_.capacity_bytes; }
-  size_t entries() const;
-  uint64_t hits() const;
-  uint64_t misses() const;
+  uint64_t bytes() const { return lru_.bytes(); }
+  uint64_t capacity_bytes() const { return lru_.capacity_bytes(); }
+  size_t entries() const { return lru_.entries(); }
 
   // What a decoded tree costs in memory (OctoMap's own estimate of its nodes).
   static uint64_t EstimateBytes(const octomap::OcTree& tree);
 
  private:
-  using Key = std::tuple<std::string, uint32_t, std::string>;
-  struct Entry {
-    Key key;
-    TreePtr tree;
-    uint64_t bytes = 0;
-  };
-  void EvictUntilFitsLocked(uint64_t incoming);
-
-  const Params params_;
-  mutable std::mutex mutex_;
-  std::list<Entry> lru_;  // front = most recently used
-  std::map<Key, std::list<Entry>::iterator> index_;
-  uint64_t bytes_ = 0;
-  uint64_t hits_ = 0;
-  uint64_t misses_ = 0;
+  using Key = std::tuple<std::string, uint32_t, std::string>;  // id, version, variant
+  ByteLru<Key, TreePtr> lru_;
 };
 
 }  // namespace atlas::server

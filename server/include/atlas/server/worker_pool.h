@@ -11,6 +11,7 @@
 #include <condition_variable>
 #include <functional>
 #include <mutex>
+#include <string_view>
 
 namespace atlas::server {
 
@@ -29,10 +30,13 @@ class WorkerPool {
   bool TryReserve();
   // Gives back a reserved slot that will not be used.
   void CancelReservation();
+  // Called on the worker with the message of an exception the task threw; must not throw.
+  using ExceptionHandler = std::function<void(std::string_view what)>;
+
   // Runs `task` on a worker, using a slot taken by TryReserve.
-  void SubmitReserved(std::function<void()> task);
+  void SubmitReserved(std::function<void()> task, ExceptionHandler on_exception = {});
   // Runs `task` on a worker beyond the bound (start-up requeue of work already accepted).
-  void SubmitUnbounded(std::function<void()> task);
+  void SubmitUnbounded(std::function<void()> task, ExceptionHandler on_exception = {});
 
   // Waits until no task is queued or running, at most `timeout`. True when idle.
   bool WaitIdle(std::chrono::steady_clock::duration timeout);
@@ -44,7 +48,7 @@ class WorkerPool {
   int in_flight() const;
 
  private:
-  void Post(std::function<void()> task);
+  void Post(std::function<void()> task, ExceptionHandler on_exception);
 
   const Params params_;
   boost::asio::thread_pool pool_;
