@@ -15,7 +15,7 @@ namespace atlas::server {
 namespace {
 
 grpc::Status Invalid(const std::string& message) {
-  return grpc::Status(grpc::StatusCode::INVALID_ARGUMENT, message);
+  return ToGrpcStatus(absl::InvalidArgumentError(message));
 }
 
 // Stops the work of a call whose client has gone or whose deadline has passed. Safe to ask
@@ -29,6 +29,8 @@ alignment::StopCheck CallStop(const grpc::ServerContext& context) {
     return absl::OkStatus();
   };
 }
+
+grpc::Status ClientGone() { return ToGrpcStatus(absl::CancelledError("client gone")); }
 
 }  // namespace
 
@@ -144,7 +146,7 @@ grpc::Status AtlasServiceImpl::ListSubmaps(grpc::ServerContext* context,
   }
   auto graph = coordinator_.Graph();
   if (!graph.ok()) return ToGrpcStatus(graph.status());
-  for (const auto& node : graph->nodes) {
+  for (const auto& node : (*graph)->nodes) {
     if (!request->robot_id().empty() && node.submap.robot_id != request->robot_id()) continue;
     *response->add_submaps() = SubmapInfoToProto(node.submap, node.component_id);
   }
@@ -158,19 +160,21 @@ grpc::Status AtlasServiceImpl::GetSubmap(grpc::ServerContext* context,
   if (!caller.ok()) return ToGrpcStatus(caller.status());
   auto stored = coordinator_.GetSubmap(request->submap_id(), request->version());
   if (!stored.ok()) return ToGrpcStatus(stored.status());
+  auto graph = coordinator_.Graph();
+  if (!graph.ok()) return ToGrpcStatus(graph.status());
   std::string component_id;
-  if (auto graph = coordinator_.Graph(); graph.ok()) {
-    if (const auto* node = graph->FindNode(request->submap_id())) component_id = node->component_id;
+  if (const auto* node = (*graph)->FindNode(request->submap_id())) {
+    component_id = node->component_id;
   }
   v1::GetSubmapResponse message;
   *message.mutable_info() = SubmapInfoToProto(stored->first, component_id);
-  if (!writer->Write(message)) return grpc::Status(grpc::StatusCode::CANCELLED, "client gone");
+  if (!writer->Write(message)) return ClientGone();
   const std::string& blob = stored->second;
   for (size_t offset = 0; offset < blob.size(); offset += kChunkBytes) {
-    if (context->IsCancelled()) return grpc::Status(grpc::StatusCode::CANCELLED, "cancelled");
+    if (context->IsCancelled()) return ToGrpcStatus(absl::CancelledError("cancelled"));
     message.Clear();
     message.set_chunk(blob.substr(offset, kChunkBytes));
-    if (!writer->Write(message)) return grpc::Status(grpc::StatusCode::CANCELLED, "client gone");
+    if (!writer->Write(message)) return ClientGone();
   }
   return grpc::Status::OK;
 }
@@ -215,12 +219,12 @@ grpc::Status AtlasServiceImpl::QueryRegion(grpc::ServerContext* context,
   info->set_node_count(region->node_count);
   info->set_format(FileFormatToProto(region->format));
   info->set_total_bytes(region->bytes.size());
-  if (!writer->Write(message)) return grpc::Status(grpc::StatusCode::CANCELLED, "client gone");
+  if (!writer->Write(message)) return ClientGone();
   for (size_t offset = 0; offset < region->bytes.size(); offset += kChunkBytes) {
-    if (context->IsCancelled()) return grpc::Status(grpc::StatusCode::CANCELLED, "cancelled");
+    if (context->IsCancelled()) return ToGrpcStatus(absl::CancelledError("cancelled"));
     message.Clear();
     message.set_chunk(region->bytes.substr(offset, kChunkBytes));
-    if (!writer->Write(message)) return grpc::Status(grpc::StatusCode::CANCELLED, "client gone");
+    if (!writer->Write(message)) return ClientGone();
   }
   return grpc::Status::OK;
 }
@@ -232,22 +236,8 @@ grpc::Status AtlasServiceImpl::GetGraph(grpc::ServerContext* context,
   if (!caller.ok()) return ToGrpcStatus(caller.status());
   auto graph = coordinator_.Graph();
   if (!graph.ok()) return ToGrpcStatus(graph.status());
-  for (const auto& node : graph->nodes) {
-    v1::GraphNode* out = response->add_nodes();
-    out->set_submap_id(node.submap.submap_id);
-    out->set_robot_id(node.submap.robot_id);
-    out->set_version(node.submap.version);
-    out->set_component_id(node.component_id);
-    *out->mutable_pose() = MatrixToProto(node.T_component_submap.matrix());
-  }
-  for (const auto& edge : graph->edges) *response->add_edges() = EdgeToProto(edge);
-  for (const auto& component : graph->components) {
-    v1::Component* out = response->add_components();
-    out->set_component_id(component.component_id);
-    out->set_anchor_submap_id(component.anchor_submap_id);
-    for (const auto& id : component.submap_ids) out->add_submap_ids(id);
-  }
-  response->set_dot(WriteDot(*graph));
+  *response = GraphToProto(**graph);
+  response->set_dot(WriteDot(**graph));
   return grpc::Status::OK;
 }
 
@@ -296,6 +286,74 @@ grpc::Status AtlasServiceImpl::GetStatus(grpc::ServerContext* context,
   response->set_cache_bytes(coordinator_.cache().bytes());
   response->set_cache_capacity_bytes(coordinator_.cache().capacity_bytes());
   response->set_started_unix_ms(started_unix_ms_);
+  return grpc::Status::OK;
+}
+
+grpc::Status AtlasServiceImpl::ListEdges(grpc::ServerContext* context,
+                                         const v1::ListEdgesRequest* request,
+                                         v1::ListEdgesResponse* response) {
+  auto caller = Admit(*context, "ListEdges");
+  if (!caller.ok()) return ToGrpcStatus(caller.status());
+  auto edges = coordinator_.ListEdges(request->submap_id());
+  if (!edges.ok()) return ToGrpcStatus(edges.status());
+  for (const auto& edge : *edges) *response->add_edges() = EdgeToProto(edge);
+  return grpc::Status::OK;
+}
+
+grpc::Status AtlasServiceImpl::RejectEdge(grpc::ServerContext* context,
+                                          const v1::EdgeIdRequest* request,
+                                          v1::GraphEdge* response) {
+  auto caller = Admit(*context, "RejectEdge");
+  if (!caller.ok()) return ToGrpcStatus(caller.status());
+  auto edge = coordinator_.RejectEdge(request->edge_id());
+  if (!edge.ok()) return ToGrpcStatus(edge.status());
+  *response = EdgeToProto(*edge);
+  return grpc::Status::OK;
+}
+
+grpc::Status AtlasServiceImpl::PinEdge(grpc::ServerContext* context,
+                                       const v1::EdgeIdRequest* request, v1::GraphEdge* response) {
+  auto caller = Admit(*context, "PinEdge");
+  if (!caller.ok()) return ToGrpcStatus(caller.status());
+  auto edge = coordinator_.PinEdge(request->edge_id());
+  if (!edge.ok()) return ToGrpcStatus(edge.status());
+  *response = EdgeToProto(*edge);
+  return grpc::Status::OK;
+}
+
+grpc::Status AtlasServiceImpl::LinkSubmaps(grpc::ServerContext* context,
+                                           const v1::LinkSubmapsRequest* request,
+                                           v1::GraphEdge* response) {
+  auto caller = Admit(*context, "LinkSubmaps");
+  if (!caller.ok()) return ToGrpcStatus(caller.status());
+  if (!request->has_t_from_to()) return Invalid("t_from_to is required (16 numbers, row-major)");
+  auto T_from_to = RigidMatrixFromProto(request->t_from_to(), "t_from_to");
+  if (!T_from_to.ok()) return ToGrpcStatus(T_from_to.status());
+  auto edge =
+      coordinator_.LinkSubmaps(request->from_submap_id(), request->to_submap_id(), *T_from_to);
+  if (!edge.ok()) return ToGrpcStatus(edge.status());
+  *response = EdgeToProto(*edge);
+  return grpc::Status::OK;
+}
+
+grpc::Status AtlasServiceImpl::Realign(grpc::ServerContext* context,
+                                       const v1::SubmapIdRequest* request, v1::Job* response) {
+  auto caller = Admit(*context, "Realign");
+  if (!caller.ok()) return ToGrpcStatus(caller.status());
+  auto job = coordinator_.Realign(request->submap_id());
+  if (!job.ok()) return ToGrpcStatus(job.status());
+  *response = JobToProto(*job);
+  return grpc::Status::OK;
+}
+
+grpc::Status AtlasServiceImpl::SetAnchor(grpc::ServerContext* context,
+                                         const v1::SubmapIdRequest* request,
+                                         v1::Component* response) {
+  auto caller = Admit(*context, "SetAnchor");
+  if (!caller.ok()) return ToGrpcStatus(caller.status());
+  auto component = coordinator_.SetAnchor(request->submap_id());
+  if (!component.ok()) return ToGrpcStatus(component.status());
+  *response = ComponentToProto(*component);
   return grpc::Status::OK;
 }
 

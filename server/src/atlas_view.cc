@@ -7,21 +7,46 @@ namespace atlas::server {
 AtlasView::AtlasView() : model_(std::make_shared<const GraphModel>()) {}
 
 absl::Status AtlasView::Refresh(storage::AtlasDb& db) {
+  auto fail = [this](const absl::Status& status) {
+    std::lock_guard<std::mutex> lock(mutex_);
+    stale_ = true;
+    return status;
+  };
   auto submaps = db.ListLatestSubmaps();
-  if (!submaps.ok()) return submaps.status();
+  if (!submaps.ok()) return fail(submaps.status());
   auto edges = db.ListEdges();
-  if (!edges.ok()) return edges.status();
-  // Built outside the lock: readers keep the previous model until the new one is whole.
-  auto model =
-      std::make_shared<const GraphModel>(BuildGraphModel(std::move(*submaps), std::move(*edges)));
+  if (!edges.ok()) return fail(edges.status());
+  auto pins = db.ListAnchorPins();
+  if (!pins.ok()) return fail(pins.status());
+  auto model = std::make_shared<const GraphModel>(
+      BuildGraphModel(std::move(*submaps), std::move(*edges), *pins));
   std::lock_guard<std::mutex> lock(mutex_);
   model_ = std::move(model);
+  ++generation_;
+  stale_ = false;
   return absl::OkStatus();
 }
 
 std::shared_ptr<const GraphModel> AtlasView::Snapshot() const {
   std::lock_guard<std::mutex> lock(mutex_);
   return model_;
+}
+
+absl::StatusOr<std::shared_ptr<const GraphModel>> AtlasView::Current(LockedDb& db) {
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    if (!stale_) return model_;
+  }
+  return db.With(
+      [this](storage::AtlasDb& connection) -> absl::StatusOr<std::shared_ptr<const GraphModel>> {
+        if (absl::Status status = Refresh(connection); !status.ok()) return status;
+        return Snapshot();
+      });
+}
+
+uint64_t AtlasView::generation() const {
+  std::lock_guard<std::mutex> lock(mutex_);
+  return generation_;
 }
 
 }  // namespace atlas::server

@@ -239,4 +239,30 @@ v1::GraphEdge EdgeToProto(const storage::EdgeRecord& edge) {
   return out;
 }
 
+v1::Component ComponentToProto(const GraphModel::ComponentInfo& component) {
+  v1::Component out;
+  out.set_component_id(component.component_id);
+  out.set_anchor_submap_id(component.anchor_submap_id);
+  out.set_anchor_pinned(component.anchor_pinned);
+  for (const auto& id : component.submap_ids) out.add_submap_ids(id);
+  return out;
+}
+
+v1::GetGraphResponse GraphToProto(const GraphModel& graph) {
+  v1::GetGraphResponse out;
+  for (const auto& node : graph.nodes) {
+    v1::GraphNode* added = out.add_nodes();
+    added->set_submap_id(node.submap.submap_id);
+    added->set_robot_id(node.submap.robot_id);
+    added->set_version(node.submap.version);
+    added->set_component_id(node.component_id);
+    *added->mutable_pose() = MatrixToProto(node.T_component_submap.matrix());
+  }
+  for (const auto& edge : graph.edges) *out.add_edges() = EdgeToProto(edge);
+  for (const auto& component : graph.components) {
+    *out.add_components() = ComponentToProto(component);
+  }
+  return out;
+}
+
 }  // namespace atlas::server

@@ -61,7 +61,7 @@ Coordinator::Coordinator(const Params& params, std::unique_ptr<storage::AtlasDb>
       runner_(JobServices{db_, cache_, prepared_, view_, events_, aligner_, cancel_, logger_,
                           params.jobs},
               stopping_),
-      regions_(db_, cache_,
+      regions_(db_, cache_, view_,
                RegionService::Params{params.region_threads, true, params.region_limits}),
       pool_(WorkerPool::Params{params.workers, params.queue_capacity}) {}
 
@@ -203,7 +203,7 @@ absl::StatusOr<storage::JobRecord> Coordinator::QueueJob(const std::string& subm
 }
 
 void Coordinator::RefreshView(storage::AtlasDb& db) {
-  // The write stands either way; the next write refreshes again.
+  // The write stands either way; the view is stale until a refresh succeeds.
   if (auto status = view_.Refresh(db); !status.ok()) {
     logger_->error("event=graph_refresh_failed error=\"{}\"", std::string(status.message()));
   }
@@ -255,14 +255,8 @@ absl::StatusOr<std::pair<storage::SubmapRecord, std::string>> Coordinator::GetSu
       });
 }
 
-absl::StatusOr<GraphModel> Coordinator::Graph() {
-  return db_.With([](storage::AtlasDb& db) -> absl::StatusOr<GraphModel> {
-    auto submaps = db.ListLatestSubmaps();
-    if (!submaps.ok()) return submaps.status();
-    auto edges = db.ListEdges();
-    if (!edges.ok()) return edges.status();
-    return BuildGraphModel(std::move(*submaps), std::move(*edges));
-  });
+absl::StatusOr<std::shared_ptr<const GraphModel>> Coordinator::Graph() {
+  return view_.Current(db_);
 }
 
 absl::StatusOr<RegionResult> Coordinator::QueryRegion(const RegionQuery& query,
@@ -286,19 +280,15 @@ absl::StatusOr<std::vector<storage::JobRecord>> Coordinator::ListJobs(bool activ
 }
 
 absl::StatusOr<Coordinator::StatusSnapshot> Coordinator::Status() {
-  StatusSnapshot snapshot;
-  auto counts = db_.With([](storage::AtlasDb& db) { return db.CountAll(); });
-  if (!counts.ok()) return counts.status();
-  snapshot.counts = *counts;
-  auto active = ListJobs(true);
-  if (!active.ok()) return active.status();
-  for (const auto& job : *active) {
-    if (job.state == storage::JobState::kQueued) ++snapshot.queued_jobs;
-    if (job.state == storage::JobState::kRunning) ++snapshot.running_jobs;
-  }
   auto graph = Graph();
   if (!graph.ok()) return graph.status();
-  snapshot.components = graph->components.size();
+  auto counts = db_.With([](storage::AtlasDb& db) { return db.CountAll(); });
+  if (!counts.ok()) return counts.status();
+  StatusSnapshot snapshot;
+  snapshot.counts = *counts;
+  snapshot.queued_jobs = static_cast<uint32_t>(counts->jobs_queued);
+  snapshot.running_jobs = static_cast<uint32_t>(counts->jobs_running);
+  snapshot.components = (*graph)->components.size();
   return snapshot;
 }
 

@@ -1,7 +1,9 @@
 #include "atlas/server/graph_model.h"
 
-#include <deque>
 #include <numeric>
+#include <queue>
+
+#include "atlas/server/edge_quality.h"
 
 namespace atlas::server {
 namespace {
@@ -18,7 +20,7 @@ struct UnionFind {
     while (parent[i] != i) i = parent[i] = parent[parent[i]];
     return i;
   }
-  // The smaller index (the earlier upload) stays the root, so a root is its set's anchor.
+  // The smaller index (the earlier upload) stays the root, so a root is its set's first member.
   void Join(size_t a, size_t b) {
     a = Find(a);
     b = Find(b);
@@ -28,6 +30,108 @@ struct UnionFind {
   }
   std::vector<size_t> parent;
 };
+
+// One usable edge seen from one of its ends.
+struct Arc {
+  size_t other = 0;
+  size_t edge_index = 0;
+  alignment::Transform T_self_other = alignment::Transform::Identity();
+};
+
+struct Adjacency {
+  std::vector<std::vector<Arc>> arcs;  // per node
+  std::vector<EdgeQuality> quality;    // per edge (meaningful for usable edges only)
+};
+
+Adjacency UsableAdjacency(const GraphModel& model, UnionFind& sets) {
+  Adjacency adjacency;
+  adjacency.arcs.resize(model.nodes.size());
+  adjacency.quality.resize(model.edges.size());
+  for (size_t i = 0; i < model.edges.size(); ++i) {
+    const storage::EdgeRecord& edge = model.edges[i];
+    if (!storage::IsUsable(edge.status)) continue;
+    const auto from = model.node_index.find(edge.from_submap_id);
+    const auto to = model.node_index.find(edge.to_submap_id);
+    if (from == model.node_index.end() || to == model.node_index.end()) continue;
+    if (from->second == to->second) continue;
+    const alignment::Transform T_from_to = ToTransform(edge.T_from_to);
+    adjacency.arcs[from->second].push_back({to->second, i, T_from_to});
+    adjacency.arcs[to->second].push_back({from->second, i, T_from_to.inverse()});
+    adjacency.quality[i] = QualityOf(edge);
+    sets.Join(from->second, to->second);
+  }
+  return adjacency;
+}
+
+// Groups the nodes by set (ordered by each set's first member) and picks each set's anchor: the
+// latest pin among its members, else its first member. Returns the anchor's node index per
+// component.
+std::vector<size_t> GroupComponents(GraphModel& model, UnionFind& sets,
+                                    const std::vector<storage::AtlasDb::AnchorPin>& pins) {
+  std::map<size_t, size_t> component_of_root;
+  std::vector<size_t> anchors;
+  for (size_t i = 0; i < model.nodes.size(); ++i) {
+    const size_t root = sets.Find(i);
+    auto [it, inserted] = component_of_root.emplace(root, model.components.size());
+    if (inserted) {
+      model.components.emplace_back();
+      anchors.push_back(root);
+    }
+    model.components[it->second].submap_ids.push_back(model.nodes[i].submap.submap_id);
+  }
+  for (const auto& pin : pins) {  // oldest first: a later pin in the same component wins
+    const auto node = model.node_index.find(pin.submap_id);
+    if (node == model.node_index.end()) continue;
+    const size_t component = component_of_root.at(sets.Find(node->second));
+    anchors[component] = node->second;
+    model.components[component].anchor_pinned = true;
+  }
+  for (size_t c = 0; c < model.components.size(); ++c) {
+    GraphModel::ComponentInfo& component = model.components[c];
+    component.anchor_submap_id = model.nodes[anchors[c]].submap.submap_id;
+    component.component_id = component.anchor_submap_id;
+    for (const std::string& id : component.submap_ids) {
+      model.nodes[model.node_index.at(id)].component_id = component.component_id;
+    }
+  }
+  return anchors;
+}
+
+// Prim's algorithm for a maximum spanning tree, grown from the anchor: always place the
+// unplaced submap reached by the best edge from the placed part (ties: the older edge).
+void PlaceFromAnchor(GraphModel& model, const Adjacency& adjacency, size_t anchor) {
+  struct Candidate {
+    EdgeQuality quality;
+    size_t edge_index = 0;
+    size_t from = 0;
+    const Arc* arc = nullptr;
+  };
+  auto worse = [](const Candidate& a, const Candidate& b) {
+    if (a.quality < b.quality) return true;
+    if (b.quality < a.quality) return false;
+    return a.edge_index > b.edge_index;
+  };
+  std::priority_queue<Candidate, std::vector<Candidate>, decltype(worse)> frontier(worse);
+  std::vector<bool> placed(model.nodes.size(), false);
+  auto place = [&](size_t node, const alignment::Transform& T_component_node, int tree_edge) {
+    placed[node] = true;
+    model.nodes[node].T_component_submap = T_component_node;
+    model.nodes[node].tree_edge = tree_edge;
+    for (const Arc& arc : adjacency.arcs[node]) {
+      if (!placed[arc.other]) {
+        frontier.push({adjacency.quality[arc.edge_index], arc.edge_index, node, &arc});
+      }
+    }
+  };
+  place(anchor, alignment::Transform::Identity(), -1);
+  while (!frontier.empty()) {
+    const Candidate best = frontier.top();
+    frontier.pop();
+    if (placed[best.arc->other]) continue;
+    place(best.arc->other, model.nodes[best.from].T_component_submap * best.arc->T_self_other,
+          static_cast<int>(best.edge_index));
+  }
+}
 
 }  // namespace
 
@@ -43,6 +147,11 @@ const GraphModel::ComponentInfo* GraphModel::FindComponent(const std::string& co
   return nullptr;
 }
 
+const GraphModel::ComponentInfo* GraphModel::ComponentOf(const std::string& submap_id) const {
+  const Node* node = FindNode(submap_id);
+  return node == nullptr ? nullptr : FindComponent(node->component_id);
+}
+
 const GraphModel::ComponentInfo* GraphModel::Largest() const {
   const ComponentInfo* best = nullptr;
   for (const auto& component : components) {
@@ -51,8 +160,19 @@ const GraphModel::ComponentInfo* GraphModel::Largest() const {
   return best;
 }
 
+bool GraphModel::IsTreeEdge(size_t edge_index) const {
+  if (edge_index >= edges.size()) return false;
+  for (const std::string* end :
+       {&edges[edge_index].from_submap_id, &edges[edge_index].to_submap_id}) {
+    const Node* node = FindNode(*end);
+    if (node != nullptr && node->tree_edge == static_cast<int>(edge_index)) return true;
+  }
+  return false;
+}
+
 GraphModel BuildGraphModel(std::vector<storage::SubmapRecord> submaps,
-                           std::vector<storage::EdgeRecord> edges) {
+                           std::vector<storage::EdgeRecord> edges,
+                           const std::vector<storage::AtlasDb::AnchorPin>& anchor_pins) {
   GraphModel model;
   model.edges = std::move(edges);
   model.nodes.reserve(submaps.size());
@@ -60,60 +180,12 @@ GraphModel BuildGraphModel(std::vector<storage::SubmapRecord> submaps,
     if (model.node_index.count(submap.submap_id) > 0) continue;  // defensive: one node per id
     model.node_index[submap.submap_id] = model.nodes.size();
     model.nodes.push_back(
-        GraphModel::Node{std::move(submap), {}, alignment::Transform::Identity()});
+        GraphModel::Node{std::move(submap), {}, alignment::Transform::Identity(), -1});
   }
-  const size_t n = model.nodes.size();
-
-  // Adjacency over usable (accepted or unverified) edges whose two ends exist.
-  struct Arc {
-    size_t other;
-    alignment::Transform T_self_other;
-  };
-  std::vector<std::vector<Arc>> arcs(n);
-  UnionFind sets(n);
-  for (const auto& edge : model.edges) {
-    if (!storage::IsUsable(edge.status)) continue;
-    const auto from = model.node_index.find(edge.from_submap_id);
-    const auto to = model.node_index.find(edge.to_submap_id);
-    if (from == model.node_index.end() || to == model.node_index.end()) continue;
-    if (from->second == to->second) continue;
-    const alignment::Transform T_from_to = ToTransform(edge.T_from_to);
-    arcs[from->second].push_back({to->second, T_from_to});
-    arcs[to->second].push_back({from->second, T_from_to.inverse()});
-    sets.Join(from->second, to->second);
-  }
-
-  // Components in anchor order: the root of each set is its earliest member.
-  std::map<size_t, size_t> component_of_root;
-  for (size_t i = 0; i < n; ++i) {
-    const size_t root = sets.Find(i);
-    auto [it, inserted] = component_of_root.emplace(root, model.components.size());
-    if (inserted) {
-      const std::string& anchor = model.nodes[root].submap.submap_id;
-      model.components.push_back({anchor, anchor, {}});
-    }
-    model.components[it->second].submap_ids.push_back(model.nodes[i].submap.submap_id);
-    model.nodes[i].component_id = model.components[it->second].component_id;
-  }
-
-  // Poses: breadth-first from each anchor.
-  std::vector<bool> placed(n, false);
-  for (const auto& [root, component_index] : component_of_root) {
-    (void)component_index;
-    std::deque<size_t> frontier{root};
-    placed[root] = true;
-    model.nodes[root].T_component_submap = alignment::Transform::Identity();
-    while (!frontier.empty()) {
-      const size_t current = frontier.front();
-      frontier.pop_front();
-      for (const Arc& arc : arcs[current]) {
-        if (placed[arc.other]) continue;
-        placed[arc.other] = true;
-        model.nodes[arc.other].T_component_submap =
-            model.nodes[current].T_component_submap * arc.T_self_other;
-        frontier.push_back(arc.other);
-      }
-    }
+  UnionFind sets(model.nodes.size());
+  const Adjacency adjacency = UsableAdjacency(model, sets);
+  for (const size_t anchor : GroupComponents(model, sets, anchor_pins)) {
+    PlaceFromAnchor(model, adjacency, anchor);
   }
   return model;
 }

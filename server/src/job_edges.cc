@@ -3,6 +3,7 @@
 #include <spdlog/spdlog.h>
 
 #include "absl/strings/str_cat.h"
+#include "atlas/server/edge_quality.h"
 
 namespace atlas::server {
 
@@ -18,7 +19,7 @@ storage::EdgeRecord EdgeFromResult(const alignment::AlignResult& result,
   edge.information = result.information;
   edge.method = method;
   edge.scores = result.scores;
-  edge.scores["verification_score"] = result.verification_score;
+  edge.scores[kVerificationScoreKey] = result.verification_score;
   edge.scores["overlap"] = result.overlap;
   edge.scores["runner_up_score"] = result.runner_up_score;
   edge.scores["seconds"] = result.total_seconds;

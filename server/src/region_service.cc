@@ -162,16 +162,10 @@ absl::StatusOr<RegionResult> RegionService::Query(const RegionQuery& query,
   if (!std::isfinite(query.resolution) || query.resolution < 0) {
     return absl::InvalidArgumentError("resolution must be a finite number >= 0 (0 = finest)");
   }
-  // One locked call: the submaps and edges agree with each other.
-  absl::StatusOr<GraphModel> graph =
-      db_.With([](storage::AtlasDb& db) -> absl::StatusOr<GraphModel> {
-        auto submaps = db.ListLatestSubmaps();
-        if (!submaps.ok()) return submaps.status();
-        auto edges = db.ListEdges();
-        if (!edges.ok()) return edges.status();
-        return BuildGraphModel(std::move(*submaps), std::move(*edges));
-      });
-  if (!graph.ok()) return graph.status();
+  // One published snapshot: the submaps, edges and poses agree with each other.
+  absl::StatusOr<std::shared_ptr<const GraphModel>> snapshot = view_.Current(db_);
+  if (!snapshot.ok()) return snapshot.status();
+  const GraphModel* graph = snapshot->get();
   absl::StatusOr<const GraphModel::Node*> reference =
       FindReference(*graph, query.reference_submap_id);
   if (!reference.ok()) return reference.status();

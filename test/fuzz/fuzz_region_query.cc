@@ -13,6 +13,7 @@
 #include <memory>
 #include <string>
 
+#include "atlas/server/atlas_view.h"
 #include "atlas/server/conversions.h"
 #include "atlas/server/locked_db.h"
 #include "atlas/server/octree_cache.h"
@@ -30,6 +31,7 @@ struct Fixture {
   // Never deleted: the fuzzer exits from inside a run.
   server::LockedDb* db = nullptr;
   server::OctreeCache* cache = nullptr;
+  server::AtlasView* view = nullptr;
   server::RegionService* regions = nullptr;
 };
 Fixture fixture;
@@ -124,7 +126,11 @@ extern "C" int LLVMFuzzerInitialize(int* /*argc*/, char*** /*argv*/) {
   server::RegionService::Params params;
   params.threads = 1;
   params.place_parts = false;
-  fixture.regions = new server::RegionService(*fixture.db, *fixture.cache, params);
+  fixture.view = new server::AtlasView();
+  const absl::Status published =
+      fixture.db->With([](storage::AtlasDb& db) { return fixture.view->Refresh(db); });
+  if (!published.ok()) Fail(published.ToString());
+  fixture.regions = new server::RegionService(*fixture.db, *fixture.cache, *fixture.view, params);
   return 0;
 }
 

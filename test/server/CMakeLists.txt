@@ -11,6 +11,7 @@ atlas_add_test(test_server_units
     config_test.cc
     error_mapping_test.cc
     conversions_test.cc
+    atlas_view_test.cc
     graph_model_test.cc
     hint_edges_test.cc
     octree_cache_test.cc
@@ -21,6 +22,7 @@ atlas_add_test(test_server_units
 
 atlas_add_test(test_server_grpc
   SOURCES
+    server_admin_test.cc
     server_bad_input_test.cc
     server_flow_test.cc
     server_region_limits_test.cc

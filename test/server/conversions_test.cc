@@ -93,5 +93,80 @@ TEST(ConversionsTest, FormatsAndHints) {
   EXPECT_EQ(record.hint_kind, storage::PoseHintKind::kUnknown);
 }
 
+TEST(ConversionsTest, EdgesCarryEveryFieldAndStatus) {
+  storage::EdgeRecord edge;
+  edge.edge_id = 42;
+  edge.from_submap_id = "a";
+  edge.from_version = 2;
+  edge.to_submap_id = "b";
+  edge.to_version = 5;
+  edge.T_from_to(1, 3) = 7.5;
+  edge.method = "default";
+  edge.scores["verification_score"] = 0.75;
+  edge.pinned = true;
+  edge.information(0, 0) = 3.0;
+  edge.information(5, 4) = -1.5;
+  edge.superseded_by = 9;
+  edge.created_unix_ms = 1234;
+  edge.status = storage::EdgeStatus::kSuperseded;
+  const v1::GraphEdge out = EdgeToProto(edge);
+  EXPECT_EQ(out.edge_id(), 42);
+  EXPECT_EQ(out.from_submap_id(), "a");
+  EXPECT_EQ(out.from_version(), 2u);
+  EXPECT_EQ(out.to_submap_id(), "b");
+  EXPECT_EQ(out.to_version(), 5u);
+  EXPECT_DOUBLE_EQ(out.transform().m(7), 7.5);  // row 1, column 3
+  EXPECT_EQ(out.method(), "default");
+  EXPECT_DOUBLE_EQ(out.scores().at("verification_score"), 0.75);
+  EXPECT_TRUE(out.pinned());
+  ASSERT_EQ(out.information_size(), 36);
+  EXPECT_DOUBLE_EQ(out.information(0), 3.0);
+  EXPECT_DOUBLE_EQ(out.information(5 * 6 + 4), -1.5);  // row-major
+  EXPECT_EQ(out.superseded_by(), 9);
+  EXPECT_EQ(out.created_unix_ms(), 1234);
+  EXPECT_EQ(out.status(), v1::EDGE_STATUS_SUPERSEDED);
+
+  edge.information.setZero();
+  EXPECT_EQ(EdgeToProto(edge).information_size(), 0);  // unknown: empty, not 36 zeros
+  edge.status = storage::EdgeStatus::kAccepted;
+  EXPECT_EQ(EdgeToProto(edge).status(), v1::EDGE_STATUS_ACCEPTED);
+  edge.status = storage::EdgeStatus::kRejected;
+  EXPECT_EQ(EdgeToProto(edge).status(), v1::EDGE_STATUS_REJECTED);
+  edge.status = storage::EdgeStatus::kUnverified;
+  EXPECT_EQ(EdgeToProto(edge).status(), v1::EDGE_STATUS_UNVERIFIED);
+}
+
+TEST(ConversionsTest, GraphComponentsAndJobKinds) {
+  storage::SubmapRecord a;
+  a.submap_id = "a";
+  a.robot_id = "r";
+  a.version = 3;
+  storage::SubmapRecord b = a;
+  b.submap_id = "b";
+  storage::EdgeRecord edge;
+  edge.from_submap_id = "a";
+  edge.to_submap_id = "b";
+  edge.T_from_to(0, 3) = 2.0;
+  const GraphModel model = BuildGraphModel({a, b}, {edge}, {{"b", 1}});
+  const v1::GetGraphResponse graph = GraphToProto(model);
+  ASSERT_EQ(graph.nodes_size(), 2);
+  EXPECT_EQ(graph.nodes(0).submap_id(), "a");
+  EXPECT_EQ(graph.nodes(0).version(), 3u);
+  EXPECT_EQ(graph.nodes(0).component_id(), "b");
+  EXPECT_DOUBLE_EQ(graph.nodes(0).pose().m(3), -2.0);
+  ASSERT_EQ(graph.edges_size(), 1);
+  ASSERT_EQ(graph.components_size(), 1);
+  EXPECT_EQ(graph.components(0).anchor_submap_id(), "b");
+  EXPECT_TRUE(graph.components(0).anchor_pinned());
+  EXPECT_EQ(graph.components(0).submap_ids_size(), 2);
+  EXPECT_TRUE(graph.dot().empty());
+
+  storage::JobRecord job;
+  job.kind = storage::JobKind::kRealign;
+  EXPECT_EQ(JobToProto(job).kind(), v1::JOB_KIND_REALIGN);
+  job.kind = storage::JobKind::kUpload;
+  EXPECT_EQ(JobToProto(job).kind(), v1::JOB_KIND_UPLOAD);
+}
+
 }  // namespace
 }  // namespace atlas::server

@@ -197,7 +197,7 @@ TEST_F(ServerAuthTest, EveryRpcChecksTheTokenAndItsRule) {
       EXPECT_NE(admin.error_code(), grpc::StatusCode::UNAUTHENTICATED) << method;
     }
   }
-  EXPECT_GE(guarded, 10) << "the ten RPCs served today must all be guarded";
+  EXPECT_EQ(guarded, service->method_count()) << "every RPC the service declares is served";
 }
 
 }  // namespace

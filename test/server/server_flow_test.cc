@@ -128,7 +128,7 @@ TEST_F(FlowTest, RelativeHintsBuildTheGraphAndRegionsUseIt) {
       EXPECT_EQ(node.component_id(), "c");
     }
   }
-  EXPECT_NE(graph.dot().find("\"a\" -> \"b\""), std::string::npos);
+  EXPECT_NE(graph.dot().find("s0 -> s1 [label=\"#"), std::string::npos) << graph.dot();
 
   // Read the box's extent from the stored bounds of a.
   v1::SubmapInfo info;

@@ -58,6 +58,18 @@ class AtlasServiceImpl final
                                                const v1::WatchJobsRequest* request) override;
   grpc::Status GetStatus(grpc::ServerContext* context, const v1::GetStatusRequest* request,
                          v1::GetStatusResponse* response) override;
+  grpc::Status ListEdges(grpc::ServerContext* context, const v1::ListEdgesRequest* request,
+                         v1::ListEdgesResponse* response) override;
+  grpc::Status RejectEdge(grpc::ServerContext* context, const v1::EdgeIdRequest* request,
+                          v1::GraphEdge* response) override;
+  grpc::Status PinEdge(grpc::ServerContext* context, const v1::EdgeIdRequest* request,
+                       v1::GraphEdge* response) override;
+  grpc::Status LinkSubmaps(grpc::ServerContext* context, const v1::LinkSubmapsRequest* request,
+                           v1::GraphEdge* response) override;
+  grpc::Status Realign(grpc::ServerContext* context, const v1::SubmapIdRequest* request,
+                       v1::Job* response) override;
+  grpc::Status SetAnchor(grpc::ServerContext* context, const v1::SubmapIdRequest* request,
+                         v1::Component* response) override;
 
  private:
   // Every handler starts here: the caller behind the call's token, if `method`'s rule admits

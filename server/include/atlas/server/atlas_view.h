@@ -4,16 +4,22 @@
 // every write that changes submaps, edges or anchors calls Refresh() inside the same serialised
 // step, so a reader never sees a half-applied change.
 //
+// A failed Refresh() keeps the last good model and marks the view stale; Current() then retries
+// the rebuild before it answers, so a reader never gets a model older than the last write.
+//
 // Thread safety: thread-safe. Snapshot() may be called from any thread at any time; Refresh()
 // callers must hold the database connection (LockedDb::With) so refreshes are ordered like the
 // writes they follow.
 #pragma once
 
+#include <cstdint>
 #include <memory>
 #include <mutex>
 
 #include "absl/status/status.h"
+#include "absl/status/statusor.h"
 #include "atlas/server/graph_model.h"
+#include "atlas/server/locked_db.h"
 
 namespace atlas::storage {
 class AtlasDb;
@@ -28,10 +34,17 @@ class AtlasView {
   absl::Status Refresh(storage::AtlasDb& db);
   // The last published model; never null (empty before the first Refresh).
   std::shared_ptr<const GraphModel> Snapshot() const;
+  // The last published model, rebuilt first (taking the connection) when no Refresh has
+  // happened yet or the last one failed.
+  absl::StatusOr<std::shared_ptr<const GraphModel>> Current(LockedDb& db);
+  // How many models were published (0 before the first Refresh).
+  uint64_t generation() const;
 
  private:
   mutable std::mutex mutex_;
   std::shared_ptr<const GraphModel> model_;
+  uint64_t generation_ = 0;
+  bool stale_ = true;
 };
 
 }  // namespace atlas::server

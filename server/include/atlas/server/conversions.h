@@ -13,6 +13,7 @@
 #include "atlas/alignment/box.h"
 #include "atlas/alignment/frames.h"
 #include "atlas/alignment/octree_codec.h"
+#include "atlas/server/graph_model.h"
 #include "atlas/storage/records.h"
 #include "atlas/v1/atlas.pb.h"
 
@@ -47,5 +48,8 @@ v1::Job JobToProto(const storage::JobRecord& job);
 v1::EdgeStatus EdgeStatusToProto(storage::EdgeStatus status);
 // Every field; information is left empty when unknown (all zero).
 v1::GraphEdge EdgeToProto(const storage::EdgeRecord& edge);
+v1::Component ComponentToProto(const GraphModel::ComponentInfo& component);
+// Nodes (pose = T_component_submap), edges and components; the DOT text is not filled.
+v1::GetGraphResponse GraphToProto(const GraphModel& graph);
 
 }  // namespace atlas::server

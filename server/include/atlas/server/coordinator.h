@@ -1,15 +1,20 @@
 // The coordinator owns the flow of the atlas: validate and store an upload together with its job
 // (one transaction), queue the job on the bounded worker pool (where the aligner links it into
-// the atlas), serve reads, region maps and the graph, and stop cleanly. It speaks storage and
-// alignment types; the gRPC layer converts.
+// the atlas), serve reads, region maps and the graph, let an admin correct the graph, and stop
+// cleanly. It speaks storage and alignment types; the gRPC layer converts.
+//
+// Reads of the graph (List/Get/Graph/Status/Region) come from one published snapshot (AtlasView),
+// which every write refreshes in the same locked step as the write itself.
 //
 // Thread safety: thread-safe. The database connection is shared behind one mutex (LockedDb);
 // holding it is also what serialises the jobs' commit steps and the graph refreshes after them.
 #pragma once
 
+#include <Eigen/Core>
 #include <atomic>
 #include <chrono>
 #include <cstdint>
+#include <functional>
 #include <memory>
 #include <string>
 #include <string_view>
@@ -79,8 +84,8 @@ class Coordinator {
   absl::StatusOr<storage::JobRecord> QueueJob(const std::string& submap_id, storage::JobKind kind);
   absl::StatusOr<std::pair<storage::SubmapRecord, std::string>> GetSubmap(
       const std::string& submap_id, uint32_t version);
-  // Latest versions (optionally of one robot) with their components.
-  absl::StatusOr<GraphModel> Graph();
+  // The published graph: latest versions, edges, components and poses.
+  absl::StatusOr<std::shared_ptr<const GraphModel>> Graph();
   // `stop` (optional) is asked during the build, and so is the stopping flag: UNAVAILABLE once
   // Shutdown began.
   absl::StatusOr<RegionResult> QueryRegion(const RegionQuery& query,
@@ -96,6 +101,27 @@ class Coordinator {
   };
   absl::StatusOr<StatusSnapshot> Status();
 
+  // Admin control of the graph; each change is stored and published in one locked step.
+  // The edges touching `submap_id` (every edge when empty). NOT_FOUND for an unknown submap.
+  absl::StatusOr<std::vector<storage::EdgeRecord>> ListEdges(const std::string& submap_id);
+  // Keeps the edge as rejected: it never joins or places submaps again. NOT_FOUND naming it.
+  absl::StatusOr<storage::EdgeRecord> RejectEdge(int64_t edge_id);
+  // Protects a usable edge from re-validation. FAILED_PRECONDITION for a rejected or superseded
+  // edge (pinning would not bring it back).
+  absl::StatusOr<storage::EdgeRecord> PinEdge(int64_t edge_id);
+  // Stores T_from_to as a manual, pinned edge between the latest versions of both submaps.
+  // INVALID_ARGUMENT for a bad id, the same submap twice or a non-rigid transform; NOT_FOUND
+  // naming the submap(s) that do not exist.
+  absl::StatusOr<storage::EdgeRecord> LinkSubmaps(const std::string& from_submap_id,
+                                                  const std::string& to_submap_id,
+                                                  const Eigen::Matrix4d& T_from_to);
+  // Queues the full search again (a realign job) for the submap's latest version. NOT_FOUND,
+  // RESOURCE_EXHAUSTED (queue full), UNAVAILABLE (stopping).
+  absl::StatusOr<storage::JobRecord> Realign(const std::string& submap_id);
+  // Makes the submap its component's anchor (the component's frame becomes its frame); returns
+  // the component as published afterwards. NOT_FOUND for an unknown submap.
+  absl::StatusOr<GraphModel::ComponentInfo> SetAnchor(const std::string& submap_id);
+
   JobEvents& events() { return events_; }
   OctreeCache& cache() { return cache_; }
   PreparedCache& prepared() { return prepared_; }
@@ -107,8 +133,13 @@ class Coordinator {
 
  private:
   void Enqueue(uint64_t job_id, bool reserved);
-  // Publishes the graph after a write; the caller holds the connection.
+  // Publishes the graph after a write; the caller holds the connection. A failure is logged and
+  // leaves the view stale, so the next read rebuilds it.
   void RefreshView(storage::AtlasDb& db);
+  // Runs `change` on an existing edge and publishes the result. NOT_FOUND naming the id.
+  absl::StatusOr<storage::EdgeRecord> ChangeEdge(
+      int64_t edge_id,
+      const std::function<absl::Status(storage::AtlasDb&, const storage::EdgeRecord&)>& change);
 
   const Params params_;
   std::shared_ptr<spdlog::logger> logger_;

@@ -1,4 +1,5 @@
-// The one place where internal errors (absl::Status) become gRPC status codes (house rule 3).
+// The one place where internal errors (absl::Status) become gRPC status codes; the gRPC
+// handlers build no status of their own.
 //
 // Thread safety: free function; thread-safe.
 #pragma once

@@ -7,7 +7,7 @@
 // Every query is bounded before work starts (region_budget.h), and a stop check (client gone,
 // deadline passed, server stopping) ends the work under way.
 //
-// Thread safety: thread-safe (reads a consistent snapshot of submaps + edges in one locked call).
+// Thread safety: thread-safe (reads the coordinator's published graph snapshot, AtlasView).
 #pragma once
 
 #include <atomic>
@@ -18,6 +18,7 @@
 #include "absl/status/statusor.h"
 #include "atlas/alignment/box.h"
 #include "atlas/alignment/region_builder.h"
+#include "atlas/server/atlas_view.h"
 #include "atlas/server/locked_db.h"
 #include "atlas/server/octree_cache.h"
 #include "atlas/server/region_budget.h"
@@ -50,8 +51,12 @@ class RegionService {
     bool place_parts = true;  // cache submaps placed in region frames (the warm path)
     RegionLimits limits;      // what one query may build and return
   };
-  RegionService(LockedDb& db, OctreeCache& cache, const Params& params)
-      : db_(db), cache_(cache), params_(params), placer_(cache, SubmapPlacer::Params{}) {}
+  RegionService(LockedDb& db, OctreeCache& cache, AtlasView& view, const Params& params)
+      : db_(db),
+        cache_(cache),
+        view_(view),
+        params_(params),
+        placer_(cache, SubmapPlacer::Params{}) {}
 
   // NOT_FOUND for an empty atlas or an unknown reference; INVALID_ARGUMENT for a bad box or
   // resolution (finer than the finest stored submap it would merge); RESOURCE_EXHAUSTED when
@@ -68,6 +73,7 @@ class RegionService {
  private:
   LockedDb& db_;
   OctreeCache& cache_;
+  AtlasView& view_;
   const Params params_;
   SubmapPlacer placer_;
   std::atomic<uint64_t> stopped_queries_{0};
