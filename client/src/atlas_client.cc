@@ -200,26 +200,30 @@ absl::StatusOr<v1::UploadSubmapResponse> AtlasClient::UploadSubmap(const v1::Upl
   return response;
 }
 
-absl::StatusOr<v1::DeleteSubmapResponse> AtlasClient::DeleteSubmap(const std::string& submap_id) {
+template <typename Request, typename Response>
+absl::StatusOr<Response> AtlasClient::Unary(
+    grpc::Status (v1::AtlasService::Stub::*method)(grpc::ClientContext*, const Request&, Response*),
+    const Request& request) {
   grpc::ClientContext context;
   SetDeadline(context, params_.rpc_timeout_seconds);
-  v1::DeleteSubmapRequest request;
-  request.set_submap_id(submap_id);
-  v1::DeleteSubmapResponse response;
-  const grpc::Status status = stub_->DeleteSubmap(&context, request, &response);
+  Response response;
+  const grpc::Status status = (stub_.get()->*method)(&context, request, &response);
   if (!status.ok()) return FromGrpcStatus(status);
   return response;
 }
 
+absl::StatusOr<v1::DeleteSubmapResponse> AtlasClient::DeleteSubmap(const std::string& submap_id) {
+  v1::DeleteSubmapRequest request;
+  request.set_submap_id(submap_id);
+  return Unary(&v1::AtlasService::Stub::DeleteSubmap, request);
+}
+
 absl::StatusOr<std::vector<v1::SubmapInfo>> AtlasClient::ListSubmaps(const std::string& robot_id) {
-  grpc::ClientContext context;
-  SetDeadline(context, params_.rpc_timeout_seconds);
   v1::ListSubmapsRequest request;
   request.set_robot_id(robot_id);
-  v1::ListSubmapsResponse response;
-  const grpc::Status status = stub_->ListSubmaps(&context, request, &response);
-  if (!status.ok()) return FromGrpcStatus(status);
-  return std::vector<v1::SubmapInfo>(response.submaps().begin(), response.submaps().end());
+  auto response = Unary(&v1::AtlasService::Stub::ListSubmaps, request);
+  if (!response.ok()) return response.status();
+  return std::vector<v1::SubmapInfo>(response->submaps().begin(), response->submaps().end());
 }
 
 namespace {
@@ -279,34 +283,21 @@ absl::StatusOr<v1::RegionInfo> AtlasClient::QueryRegion(const v1::QueryRegionReq
 }
 
 absl::StatusOr<v1::GetGraphResponse> AtlasClient::GetGraph() {
-  grpc::ClientContext context;
-  SetDeadline(context, params_.rpc_timeout_seconds);
-  v1::GetGraphResponse response;
-  const grpc::Status status = stub_->GetGraph(&context, v1::GetGraphRequest(), &response);
-  if (!status.ok()) return FromGrpcStatus(status);
-  return response;
+  return Unary(&v1::AtlasService::Stub::GetGraph, v1::GetGraphRequest());
 }
 
 absl::StatusOr<v1::Job> AtlasClient::GetJob(uint64_t job_id) {
-  grpc::ClientContext context;
-  SetDeadline(context, params_.rpc_timeout_seconds);
   v1::GetJobRequest request;
   request.set_job_id(job_id);
-  v1::Job response;
-  const grpc::Status status = stub_->GetJob(&context, request, &response);
-  if (!status.ok()) return FromGrpcStatus(status);
-  return response;
+  return Unary(&v1::AtlasService::Stub::GetJob, request);
 }
 
 absl::StatusOr<std::vector<v1::Job>> AtlasClient::ListJobs(bool active_only) {
-  grpc::ClientContext context;
-  SetDeadline(context, params_.rpc_timeout_seconds);
   v1::ListJobsRequest request;
   request.set_active_only(active_only);
-  v1::ListJobsResponse response;
-  const grpc::Status status = stub_->ListJobs(&context, request, &response);
-  if (!status.ok()) return FromGrpcStatus(status);
-  return std::vector<v1::Job>(response.jobs().begin(), response.jobs().end());
+  auto response = Unary(&v1::AtlasService::Stub::ListJobs, request);
+  if (!response.ok()) return response.status();
+  return std::vector<v1::Job>(response->jobs().begin(), response->jobs().end());
 }
 
 absl::Status AtlasClient::WatchJobs(uint64_t job_id, double timeout_seconds,
@@ -331,12 +322,49 @@ absl::Status AtlasClient::WatchJobs(uint64_t job_id, double timeout_seconds,
 }
 
 absl::StatusOr<v1::GetStatusResponse> AtlasClient::GetStatus() {
-  grpc::ClientContext context;
-  SetDeadline(context, params_.rpc_timeout_seconds);
-  v1::GetStatusResponse response;
-  const grpc::Status status = stub_->GetStatus(&context, v1::GetStatusRequest(), &response);
-  if (!status.ok()) return FromGrpcStatus(status);
-  return response;
+  return Unary(&v1::AtlasService::Stub::GetStatus, v1::GetStatusRequest());
+}
+
+absl::StatusOr<std::vector<v1::GraphEdge>> AtlasClient::ListEdges(const std::string& submap_id) {
+  v1::ListEdgesRequest request;
+  request.set_submap_id(submap_id);
+  auto response = Unary(&v1::AtlasService::Stub::ListEdges, request);
+  if (!response.ok()) return response.status();
+  return std::vector<v1::GraphEdge>(response->edges().begin(), response->edges().end());
+}
+
+absl::StatusOr<v1::GraphEdge> AtlasClient::RejectEdge(int64_t edge_id) {
+  v1::EdgeIdRequest request;
+  request.set_edge_id(edge_id);
+  return Unary(&v1::AtlasService::Stub::RejectEdge, request);
+}
+
+absl::StatusOr<v1::GraphEdge> AtlasClient::PinEdge(int64_t edge_id) {
+  v1::EdgeIdRequest request;
+  request.set_edge_id(edge_id);
+  return Unary(&v1::AtlasService::Stub::PinEdge, request);
+}
+
+absl::StatusOr<v1::GraphEdge> AtlasClient::LinkSubmaps(const std::string& from_submap_id,
+                                                       const std::string& to_submap_id,
+                                                       const std::array<double, 16>& T_from_to) {
+  v1::LinkSubmapsRequest request;
+  request.set_from_submap_id(from_submap_id);
+  request.set_to_submap_id(to_submap_id);
+  for (const double value : T_from_to) request.mutable_t_from_to()->add_m(value);
+  return Unary(&v1::AtlasService::Stub::LinkSubmaps, request);
+}
+
+absl::StatusOr<v1::Job> AtlasClient::Realign(const std::string& submap_id) {
+  v1::SubmapIdRequest request;
+  request.set_submap_id(submap_id);
+  return Unary(&v1::AtlasService::Stub::Realign, request);
+}
+
+absl::StatusOr<v1::Component> AtlasClient::SetAnchor(const std::string& submap_id) {
+  v1::SubmapIdRequest request;
+  request.set_submap_id(submap_id);
+  return Unary(&v1::AtlasService::Stub::SetAnchor, request);
 }
 
 absl::StatusOr<HealthState> AtlasClient::CheckHealth(const std::string& service) {

@@ -38,6 +38,10 @@ int main(int argc, char** argv) {
   AddAlignCommand(app, globals, outcome);
   AddMergeCommand(app, globals, outcome);
   AddTokenCommand(app, outcome);
+  AddEdgeCommand(app, globals, outcome);
+  AddLinkCommand(app, globals, outcome);
+  AddRealignCommand(app, globals, outcome);
+  AddAnchorCommand(app, globals, outcome);
 
   try {
     app.parse(argc, argv);

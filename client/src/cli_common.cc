@@ -2,6 +2,7 @@
 
 #include <unistd.h>
 
+#include <algorithm>
 #include <cerrno>
 #include <cstdio>
 #include <cstring>
@@ -136,6 +137,34 @@ std::string FormatUnixMs(int64_t unix_ms) {
   char buffer[32];
   std::strftime(buffer, sizeof(buffer), "%Y-%m-%d %H:%M:%SZ", &tm);
   return buffer;
+}
+
+std::vector<std::string> TableLines(const std::vector<std::vector<std::string>>& rows) {
+  std::vector<size_t> widths;
+  for (const auto& row : rows) {
+    if (widths.size() < row.size()) widths.resize(row.size(), 0);
+    for (size_t i = 0; i < row.size(); ++i) widths[i] = std::max(widths[i], row[i].size());
+  }
+  std::vector<std::string> lines;
+  for (const auto& row : rows) {
+    std::string line;
+    for (size_t i = 0; i < row.size(); ++i) {
+      line += row[i];
+      if (i + 1 < row.size()) line += std::string(widths[i] - row[i].size() + 2, ' ');
+    }
+    lines.push_back(line);
+  }
+  return lines;
+}
+
+void AddSubmapCommand(CLI::App& app, const std::string& name, const std::string& help,
+                      const GlobalOptions& globals, CommandOutcome& outcome, SubmapCommandRun run) {
+  auto submap_id = std::make_shared<std::string>();
+  CLI::App* cmd = app.add_subcommand(name, help);
+  cmd->add_option("SUBMAP", *submap_id, "Submap id")->required();
+  cmd->callback([&globals, &outcome, submap_id, run = std::move(run)] {
+    outcome.exit_code = run(globals, *submap_id);
+  });
 }
 
 }  // namespace atlas::client

@@ -6,9 +6,11 @@
 
 #include <CLI/CLI.hpp>
 #include <cstdint>
+#include <functional>
 #include <memory>
 #include <string>
 #include <string_view>
+#include <vector>
 
 #include "absl/status/status.h"
 #include "absl/status/statusor.h"
@@ -58,6 +60,15 @@ bool StderrIsTty();
 // "2026-12-13 14:31:44Z" (UTC) for unix milliseconds; "-" for 0.
 std::string FormatUnixMs(int64_t unix_ms);
 
+// Rows (the first is the header) as aligned text lines, columns two spaces apart and as wide as
+// their widest cell; no trailing newline.
+std::vector<std::string> TableLines(const std::vector<std::vector<std::string>>& rows);
+
+// Registers `NAME SUBMAP` (one required submap id); its callback stores run(globals, id).
+using SubmapCommandRun = std::function<int(const GlobalOptions&, const std::string& submap_id)>;
+void AddSubmapCommand(CLI::App& app, const std::string& name, const std::string& help,
+                      const GlobalOptions& globals, CommandOutcome& outcome, SubmapCommandRun run);
+
 // Registration of each subcommand (one file each). The callback stores its exit code in
 // `outcome`.
 void AddUploadCommand(CLI::App& app, const GlobalOptions& globals, CommandOutcome& outcome);
@@ -71,5 +82,9 @@ void AddStatusCommand(CLI::App& app, const GlobalOptions& globals, CommandOutcom
 void AddAlignCommand(CLI::App& app, const GlobalOptions& globals, CommandOutcome& outcome);
 void AddMergeCommand(CLI::App& app, const GlobalOptions& globals, CommandOutcome& outcome);
 void AddTokenCommand(CLI::App& app, CommandOutcome& outcome);
+void AddEdgeCommand(CLI::App& app, const GlobalOptions& globals, CommandOutcome& outcome);
+void AddLinkCommand(CLI::App& app, const GlobalOptions& globals, CommandOutcome& outcome);
+void AddRealignCommand(CLI::App& app, const GlobalOptions& globals, CommandOutcome& outcome);
+void AddAnchorCommand(CLI::App& app, const GlobalOptions& globals, CommandOutcome& outcome);
 
 }  // namespace atlas::client

@@ -18,11 +18,8 @@ int RunDelete(const GlobalOptions& globals, const std::string& submap_id) {
 }  // namespace
 
 void AddDeleteCommand(CLI::App& app, const GlobalOptions& globals, CommandOutcome& outcome) {
-  auto submap_id = std::make_shared<std::string>();
-  CLI::App* cmd = app.add_subcommand("delete", "Delete a submap (every version) and its edges");
-  cmd->add_option("SUBMAP", *submap_id, "Submap id")->required();
-  cmd->callback(
-      [&globals, &outcome, submap_id] { outcome.exit_code = RunDelete(globals, *submap_id); });
+  AddSubmapCommand(app, "delete", "Delete a submap (every version) and its edges", globals, outcome,
+                   RunDelete);
 }
 
 }  // namespace atlas::client

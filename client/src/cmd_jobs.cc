@@ -35,6 +35,10 @@ const char* StateName(v1::JobState s) {
   }
 }
 
+const char* KindName(v1::JobKind kind) {
+  return kind == v1::JOB_KIND_REALIGN ? "realign" : "upload";
+}
+
 bool IsActive(const v1::Job& job) {
   return job.state() == v1::JOB_STATE_QUEUED || job.state() == v1::JOB_STATE_RUNNING;
 }
@@ -43,6 +47,7 @@ nlohmann::json JobJson(const v1::Job& j) {
   return {{"id", j.job_id()},
           {"submap", j.submap_id()},
           {"version", j.version()},
+          {"kind", KindName(j.kind())},
           {"state", StateName(j.state())},
           {"stage", j.stage()},
           {"reason", j.reason()},
@@ -59,20 +64,7 @@ std::vector<std::string> JobTable(const std::vector<v1::Job>& jobs) {
                     StateName(j.state()), j.stage(), FormatUnixMs(j.updated_unix_ms()),
                     j.reason()});
   }
-  std::vector<size_t> widths(rows[0].size(), 0);
-  for (const auto& row : rows) {
-    for (size_t i = 0; i < row.size(); ++i) widths[i] = std::max(widths[i], row[i].size());
-  }
-  std::vector<std::string> lines;
-  for (const auto& row : rows) {
-    std::string line;
-    for (size_t i = 0; i < row.size(); ++i) {
-      line += row[i];
-      if (i + 1 < row.size()) line += std::string(widths[i] - row[i].size() + 2, ' ');
-    }
-    lines.push_back(line);
-  }
-  return lines;
+  return TableLines(rows);
 }
 
 int PrintJobs(const std::vector<v1::Job>& jobs, bool json) {

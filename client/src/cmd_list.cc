@@ -83,18 +83,7 @@ int RunList(const GlobalOptions& globals, const ListOptions& o) {
                                     b.min().z(), b.max().x(), b.max().y(), b.max().z()),
                     s.component_id(), FormatUnixMs(s.uploaded_unix_ms())});
   }
-  std::vector<size_t> widths(rows[0].size(), 0);
-  for (const auto& row : rows) {
-    for (size_t i = 0; i < row.size(); ++i) widths[i] = std::max(widths[i], row[i].size());
-  }
-  for (const auto& row : rows) {
-    std::string line;
-    for (size_t i = 0; i < row.size(); ++i) {
-      line += row[i];
-      if (i + 1 < row.size()) line += std::string(widths[i] - row[i].size() + 2, ' ');
-    }
-    std::cout << line << "\n";
-  }
+  for (const std::string& line : TableLines(rows)) std::cout << line << "\n";
   std::cout.flush();
   return kExitOk;
 }

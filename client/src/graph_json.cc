@@ -17,6 +17,26 @@ nlohmann::json MatrixJson(const v1::Matrix4& m) {
   return out;
 }
 
+nlohmann::json EdgeJson(const v1::GraphEdge& e) {
+  nlohmann::json scores = nlohmann::json::object();
+  for (const auto& [name, value] : e.scores()) scores[name] = value;
+  nlohmann::json information = nlohmann::json::array();
+  for (const double v : e.information()) information.push_back(v);
+  return {{"id", e.edge_id()},
+          {"from", e.from_submap_id()},
+          {"to", e.to_submap_id()},
+          {"transform", MatrixJson(e.transform())},
+          {"method", e.method()},
+          {"status", EdgeStatusName(e.status())},
+          {"scores", scores},
+          {"from_version", e.from_version()},
+          {"to_version", e.to_version()},
+          {"pinned", e.pinned()},
+          {"information", information},
+          {"superseded_by", e.superseded_by()},
+          {"created_unix_ms", e.created_unix_ms()}};
+}
+
 }  // namespace
 
 std::string EdgeStatusName(v1::EdgeStatus status) {
@@ -25,6 +45,10 @@ std::string EdgeStatusName(v1::EdgeStatus status) {
       return "accepted";
     case v1::EDGE_STATUS_REJECTED:
       return "rejected";
+    case v1::EDGE_STATUS_SUPERSEDED:
+      return "superseded";
+    case v1::EDGE_STATUS_UNVERIFIED:
+      return "unverified";
     default:
       return "unspecified";
   }
@@ -41,23 +65,22 @@ std::string GraphToJson(const v1::GetGraphResponse& graph, int indent) {
                              {"pose", MatrixJson(n.pose())}});
   }
   root["edges"] = nlohmann::json::array();
-  for (const v1::GraphEdge& e : graph.edges()) {
-    nlohmann::json scores = nlohmann::json::object();
-    for (const auto& [name, value] : e.scores()) scores[name] = value;
-    root["edges"].push_back({{"from", e.from_submap_id()},
-                             {"to", e.to_submap_id()},
-                             {"transform", MatrixJson(e.transform())},
-                             {"status", EdgeStatusName(e.status())},
-                             {"method", e.method()},
-                             {"scores", scores}});
-  }
+  for (const v1::GraphEdge& e : graph.edges()) root["edges"].push_back(EdgeJson(e));
   root["components"] = nlohmann::json::array();
   for (const v1::Component& c : graph.components()) {
     nlohmann::json submaps = nlohmann::json::array();
     for (const std::string& id : c.submap_ids()) submaps.push_back(id);
-    root["components"].push_back(
-        {{"id", c.component_id()}, {"anchor", c.anchor_submap_id()}, {"submaps", submaps}});
+    root["components"].push_back({{"id", c.component_id()},
+                                  {"anchor", c.anchor_submap_id()},
+                                  {"anchor_pinned", c.anchor_pinned()},
+                                  {"submaps", submaps}});
   }
+  return root.dump(indent);
+}
+
+std::string EdgesToJson(const std::vector<v1::GraphEdge>& edges, int indent) {
+  nlohmann::json root = {{"edges", nlohmann::json::array()}};
+  for (const v1::GraphEdge& e : edges) root["edges"].push_back(EdgeJson(e));
   return root.dump(indent);
 }
 

@@ -43,5 +43,7 @@ if(TARGET atlasctl)
     atlas_add_process_test(atlasctl_auth_test atlasctl atlasd)
     target_compile_definitions(atlasctl_auth_test
       PRIVATE ATLAS_MAKE_TEST_CERTS="${ATLAS_MAKE_TEST_CERTS}")
+    # The admin subcommands (edges, link, anchor, realign) against a real atlasd.
+    atlas_add_process_test(atlasctl_admin_test atlasctl atlasd)
   endif()
 endif()

@@ -5,19 +5,16 @@
 #include <octomap/OcTree.h>
 
 #include <Eigen/Geometry>
-#include <chrono>
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <set>
 #include <sstream>
-#include <thread>
 
-#include "process_runner.h"
+#include "atlasctl_fixture.h"
 
 namespace atlas::client {
 namespace {
 
-using testing::BackgroundProcess;
 using testing::Lines;
 using testing::ProcessResult;
 using testing::ReadWholeFile;
@@ -27,77 +24,7 @@ const std::string kPngMagic("\x89PNG\r\n\x1a\n", 8);
 // geb079's coordinates -> the reference's frame: 2 m along x.
 constexpr const char* kShift = "1 0 0 2  0 1 0 0  0 0 1 0  0 0 0 1";
 
-class AtlasctlEndToEnd : public ::testing::Test {
- protected:
-  static void SetUpTestSuite() {
-    dir_ = testing::MakeTempDir("atlasctl_e2e_");
-    const std::string port_file = dir_ + "/port";
-    server_ = testing::StartProcess({ATLASD_PATH, "--db", dir_ + "/atlas.db", "--listen",
-                                     "127.0.0.1:0", "--port-file", port_file},
-                                    dir_ + "/atlasd.out", dir_ + "/atlasd.err");
-    // Bounded wait for the port file (or the "listening on" line).
-    for (int i = 0; i < 600 && port_.empty(); ++i) {
-      std::this_thread::sleep_for(std::chrono::milliseconds(100));
-      std::string text = ReadWholeFile(port_file);
-      if (text.empty()) {
-        const std::string out =
-            ReadWholeFile(dir_ + "/atlasd.out") + ReadWholeFile(dir_ + "/atlasd.err");
-        const size_t at = out.find("listening on ");
-        if (at != std::string::npos && out.find('\n', at) != std::string::npos) {
-          text = out.substr(at + 13, out.find('\n', at) - at - 13);
-        }
-      }
-      while (!text.empty() && (text.back() == '\n' || text.back() == ' ')) text.pop_back();
-      const size_t colon = text.rfind(':');
-      const std::string port = colon == std::string::npos ? text : text.substr(colon + 1);
-      if (!port.empty() && port.find_first_not_of("0123456789") == std::string::npos &&
-          port != "0") {
-        port_ = port;
-      }
-    }
-  }
-
-  static void TearDownTestSuite() {
-    testing::StopProcess(server_);
-    testing::RemoveTree(dir_);
-  }
-
-  void SetUp() override {
-    ASSERT_FALSE(port_.empty()) << "atlasd did not report a port; stderr:\n"
-                                << ReadWholeFile(dir_ + "/atlasd.err");
-  }
-
-  static ProcessResult Ctl(std::vector<std::string> args, double timeout_seconds = 600.0) {
-    std::vector<std::string> argv = {ATLASCTL_PATH, "--server", "127.0.0.1:" + port_};
-    argv.insert(argv.end(), args.begin(), args.end());
-    return testing::RunProcess(argv, timeout_seconds);
-  }
-
-  static nlohmann::json ListJson() {
-    const ProcessResult r = Ctl({"list", "--json"});
-    EXPECT_EQ(r.exit_code, 0) << r.err;
-    return nlohmann::json::parse(r.out);
-  }
-
-  static void ExpectOneErrorLine(const ProcessResult& r, int exit_code, const std::string& prefix) {
-    EXPECT_EQ(r.exit_code, exit_code) << r.err;
-    const std::vector<std::string> lines = Lines(r.err);
-    ASSERT_EQ(lines.size(), 1u) << r.err;
-    EXPECT_EQ(lines[0].rfind(prefix, 0), 0u) << lines[0];
-  }
-
-  static inline std::string dir_;
-  static inline std::string port_;
-  static inline BackgroundProcess server_;
-};
-
-Eigen::Matrix4d MatrixOf(const nlohmann::json& a) {
-  Eigen::Matrix4d m;
-  for (int i = 0; i < 16; ++i) m(i / 4, i % 4) = a.at(i).get<double>();
-  return m;
-}
-
-TEST_F(AtlasctlEndToEnd, WalkThrough) {
+TEST_F(AtlasctlTest, WalkThrough) {
   const ProcessResult status = Ctl({"status"});
   EXPECT_EQ(status.exit_code, 0) << status.err;
   EXPECT_NE(status.out.find("submaps:"), std::string::npos) << status.out;
@@ -236,7 +163,7 @@ TEST_F(AtlasctlEndToEnd, WalkThrough) {
   EXPECT_TRUE(nlohmann::json::parse(jobs.out).at("jobs").is_array());
 }
 
-TEST_F(AtlasctlEndToEnd, ErrorsAreOneLineWithTheDocumentedExitCodes) {
+TEST_F(AtlasctlTest, ErrorsAreOneLineWithTheDocumentedExitCodes) {
   ExpectOneErrorLine(Ctl({"get", "no-such-submap", "-o", dir_ + "/x.bt"}), 1,
                      "atlasctl: get: NOT_FOUND");
   ExpectOneErrorLine(Ctl({"delete", "no-such-submap"}), 1, "atlasctl: delete: NOT_FOUND");

@@ -131,4 +131,39 @@ int StopProcess(BackgroundProcess& process, double grace_seconds) {
   return code;
 }
 
+namespace {
+
+// The port from the port file, else from atlasd's "listening on HOST:PORT" line; "" until known.
+std::string ReportedPort(const std::string& dir) {
+  std::string text = ReadWholeFile(dir + "/port");
+  if (text.empty()) {
+    const std::string out = ReadWholeFile(dir + "/atlasd.out") + ReadWholeFile(dir + "/atlasd.err");
+    const size_t at = out.find("listening on ");
+    if (at != std::string::npos && out.find('\n', at) != std::string::npos) {
+      text = out.substr(at + 13, out.find('\n', at) - at - 13);
+    }
+  }
+  while (!text.empty() && (text.back() == '\n' || text.back() == ' ')) text.pop_back();
+  const size_t colon = text.rfind(':');
+  const std::string port = colon == std::string::npos ? text : text.substr(colon + 1);
+  if (port.empty() || port.find_first_not_of("0123456789") != std::string::npos || port == "0") {
+    return "";
+  }
+  return port;
+}
+
+}  // namespace
+
+Atlasd StartAtlasd(const std::string& atlasd_path, const std::string& dir) {
+  Atlasd atlasd;
+  atlasd.process = StartProcess({atlasd_path, "--db", dir + "/atlas.db", "--listen", "127.0.0.1:0",
+                                 "--port-file", dir + "/port"},
+                                dir + "/atlasd.out", dir + "/atlasd.err");
+  for (int i = 0; i < 600 && atlasd.port.empty(); ++i) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(100));
+    atlasd.port = ReportedPort(dir);
+  }
+  return atlasd;
+}
+
 }  // namespace atlas::client::testing

@@ -28,6 +28,14 @@ BackgroundProcess StartProcess(const std::vector<std::string>& argv, const std::
 // (-1 if killed by a signal).
 int StopProcess(BackgroundProcess& process, double grace_seconds = 10.0);
 
+// atlasd on 127.0.0.1:0 with its database, port file and logs (atlasd.out / .err) in `dir`;
+// waits (bounded, 60 s) until it reports the port it bound. port is empty if it never did.
+struct Atlasd {
+  BackgroundProcess process;
+  std::string port;
+};
+Atlasd StartAtlasd(const std::string& atlasd_path, const std::string& dir);
+
 // A fresh directory under $TMPDIR (or /tmp), removed by RemoveTree.
 std::string MakeTempDir(const std::string& prefix);
 void RemoveTree(const std::string& path);

@@ -9,6 +9,7 @@
 
 #include <grpcpp/channel.h>
 
+#include <array>
 #include <cstddef>
 #include <cstdint>
 #include <functional>
@@ -80,6 +81,19 @@ class AtlasClient {
 
   absl::StatusOr<v1::GetStatusResponse> GetStatus();
 
+  // Admin control of the graph. submap_id "" = every edge.
+  absl::StatusOr<std::vector<v1::GraphEdge>> ListEdges(const std::string& submap_id);
+  absl::StatusOr<v1::GraphEdge> RejectEdge(int64_t edge_id);
+  absl::StatusOr<v1::GraphEdge> PinEdge(int64_t edge_id);
+  // A manual edge T_from_to (to's coordinates -> from's frame), row-major.
+  absl::StatusOr<v1::GraphEdge> LinkSubmaps(const std::string& from_submap_id,
+                                            const std::string& to_submap_id,
+                                            const std::array<double, 16>& T_from_to);
+  // The queued realign job.
+  absl::StatusOr<v1::Job> Realign(const std::string& submap_id);
+  // The submap's component after the change.
+  absl::StatusOr<v1::Component> SetAnchor(const std::string& submap_id);
+
   // grpc.health.v1.Health/Check for `service` ("" = the whole server). Called through the
   // generic stub with a hand-encoded request, because Debian's gRPC ships no health stub.
   absl::StatusOr<HealthState> CheckHealth(const std::string& service = "");
@@ -88,6 +102,11 @@ class AtlasClient {
 
  private:
   void SetDeadline(grpc::ClientContext& context, double seconds) const;
+  // One unary call with the RPC deadline.
+  template <typename Request, typename Response>
+  absl::StatusOr<Response> Unary(grpc::Status (v1::AtlasService::Stub::*method)(
+                                     grpc::ClientContext*, const Request&, Response*),
+                                 const Request& request);
 
   AtlasClientParams params_;
   std::shared_ptr<grpc::Channel> channel_;
