@@ -228,13 +228,15 @@ absl::StatusOr<std::vector<v1::SubmapInfo>> AtlasClient::ListSubmaps(const std::
 
 namespace {
 
-// Reads a `info first, then chunks` stream into `out`. Response is GetSubmapResponse or
-// QueryRegionResponse, which share that shape.
+// Reads a `info first, then chunks` stream into `out`. Response is GetSubmapResponse,
+// QueryRegionResponse or BackupChunk, which share that shape. `bytes_written`, when given,
+// receives how many bytes went to `out`.
 template <typename Response, typename Info>
 absl::StatusOr<Info> ReadChunkedStream(grpc::ClientContext& context,
                                        grpc::ClientReader<Response>& reader, std::ostream& out,
                                        const Info& (Response::*info_of)() const,
-                                       bool (Response::*has_info)() const) {
+                                       bool (Response::*has_info)() const,
+                                       uint64_t* bytes_written = nullptr) {
   Response message;
   Info info;
   bool have_info = false;
@@ -250,6 +252,7 @@ absl::StatusOr<Info> ReadChunkedStream(grpc::ClientContext& context,
         context.TryCancel();
         break;
       }
+      if (bytes_written != nullptr) *bytes_written += message.chunk().size();
     }
   }
   const grpc::Status status = reader.Finish();
@@ -280,6 +283,21 @@ absl::StatusOr<v1::RegionInfo> AtlasClient::QueryRegion(const v1::QueryRegionReq
   auto reader = stub_->QueryRegion(&context, request);
   return ReadChunkedStream<v1::QueryRegionResponse, v1::RegionInfo>(
       context, *reader, out, &v1::QueryRegionResponse::info, &v1::QueryRegionResponse::has_info);
+}
+
+absl::StatusOr<v1::BackupInfo> AtlasClient::Backup(std::ostream& out) {
+  grpc::ClientContext context;
+  SetDeadline(context, params_.rpc_timeout_seconds);
+  auto reader = stub_->Backup(&context, v1::BackupRequest());
+  uint64_t received = 0;
+  auto info = ReadChunkedStream<v1::BackupChunk, v1::BackupInfo>(
+      context, *reader, out, &v1::BackupChunk::info, &v1::BackupChunk::has_info, &received);
+  if (!info.ok()) return info.status();
+  if (received != info->byte_size()) {
+    return absl::DataLossError(
+        absl::StrCat("the backup stream ended after ", received, " bytes of ", info->byte_size()));
+  }
+  return info;
 }
 
 absl::StatusOr<v1::GetGraphResponse> AtlasClient::GetGraph() {

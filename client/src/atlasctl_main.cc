@@ -42,6 +42,7 @@ int main(int argc, char** argv) {
   AddLinkCommand(app, globals, outcome);
   AddRealignCommand(app, globals, outcome);
   AddAnchorCommand(app, globals, outcome);
+  AddBackupCommand(app, globals, outcome);
 
   try {
     app.parse(argc, argv);

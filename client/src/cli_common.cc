@@ -7,6 +7,7 @@
 #include <cstdio>
 #include <cstring>
 #include <ctime>
+#include <filesystem>
 #include <fstream>
 #include <iostream>
 #include <sstream>
@@ -102,20 +103,31 @@ absl::StatusOr<std::string> ReadFileBytes(const std::string& path) {
   return std::move(buffer).str();
 }
 
-absl::Status WriteFileBytes(const std::string& path, std::string_view bytes) {
+absl::Status WriteFileAtomically(const std::string& path,
+                                 const std::function<absl::Status(std::ostream&)>& write) {
+  const std::filesystem::path dir = std::filesystem::path(path).parent_path();
+  std::error_code error;
+  if (!dir.empty() && !std::filesystem::is_directory(dir, error)) {
+    return absl::NotFoundError(
+        absl::StrCat("cannot write '", path, "': directory '", dir.string(), "' does not exist"));
+  }
   const std::string tmp = absl::StrCat(path, ".tmp-", ::getpid());
+  absl::Status written;
   {
     std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
     if (!out) {
       return absl::PermissionDeniedError(
           absl::StrCat("cannot write '", path, "': ", std::strerror(errno)));
     }
-    out.write(bytes.data(), static_cast<std::streamsize>(bytes.size()));
+    written = write(out);
     out.flush();
-    if (!out) {
-      std::remove(tmp.c_str());
-      return absl::DataLossError(absl::StrCat("writing '", path, "' failed"));
+    if (written.ok() && !out) {
+      written = absl::DataLossError(absl::StrCat("writing '", path, "' failed"));
     }
+  }
+  if (!written.ok()) {
+    std::remove(tmp.c_str());
+    return written;
   }
   if (std::rename(tmp.c_str(), path.c_str()) != 0) {
     const int err = errno;
@@ -124,6 +136,13 @@ absl::Status WriteFileBytes(const std::string& path, std::string_view bytes) {
         absl::StrCat("cannot write '", path, "': ", std::strerror(err)));
   }
   return absl::OkStatus();
+}
+
+absl::Status WriteFileBytes(const std::string& path, std::string_view bytes) {
+  return WriteFileAtomically(path, [bytes](std::ostream& out) {
+    out.write(bytes.data(), static_cast<std::streamsize>(bytes.size()));
+    return absl::OkStatus();
+  });
 }
 
 bool StdoutIsTty() { return ::isatty(STDOUT_FILENO) == 1; }

@@ -8,6 +8,7 @@
 #include <cstdint>
 #include <functional>
 #include <memory>
+#include <ostream>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -53,6 +54,13 @@ std::unique_ptr<AtlasClient> MakeClient(const GlobalOptions& globals);
 absl::StatusOr<std::string> ReadFileBytes(const std::string& path);
 // Writes to PATH.tmp-PID and renames, so that a failed write leaves no half file behind.
 absl::Status WriteFileBytes(const std::string& path, std::string_view bytes);
+// The same for a stream: `write` fills PATH.tmp-PID, which is renamed over PATH only when
+// `write` and the file both succeeded; otherwise it is removed and PATH is left as it was.
+// NOT_FOUND when PATH's directory does not exist (checked before `write` runs),
+// PERMISSION_DENIED when it cannot be written, DATA_LOSS when the write fails, or the status of
+// `write`.
+absl::Status WriteFileAtomically(const std::string& path,
+                                 const std::function<absl::Status(std::ostream&)>& write);
 
 bool StdoutIsTty();
 bool StderrIsTty();
@@ -86,5 +94,6 @@ void AddEdgeCommand(CLI::App& app, const GlobalOptions& globals, CommandOutcome&
 void AddLinkCommand(CLI::App& app, const GlobalOptions& globals, CommandOutcome& outcome);
 void AddRealignCommand(CLI::App& app, const GlobalOptions& globals, CommandOutcome& outcome);
 void AddAnchorCommand(CLI::App& app, const GlobalOptions& globals, CommandOutcome& outcome);
+void AddBackupCommand(CLI::App& app, const GlobalOptions& globals, CommandOutcome& outcome);
 
 }  // namespace atlas::client

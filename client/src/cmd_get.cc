@@ -1,9 +1,6 @@
 // atlasctl get SUBMAP -o FILE [--version N]
-#include <cstdio>
-#include <fstream>
 #include <iostream>
 
-#include "absl/strings/str_cat.h"
 #include "cli_common.h"
 
 namespace atlas::client {
@@ -16,29 +13,17 @@ struct GetOptions {
 };
 
 int RunGet(const GlobalOptions& globals, const GetOptions& o) {
-  constexpr const char* kCmd = "get";
-  // Streamed straight to a temporary file next to the target, renamed when complete.
-  const std::string tmp = absl::StrCat(o.output, ".part");
-  std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
-  if (!out) {
-    return ReportError(kCmd,
-                       absl::PermissionDeniedError(absl::StrCat("cannot write '", o.output, "'")));
-  }
   std::unique_ptr<AtlasClient> client = MakeClient(globals);
-  absl::StatusOr<v1::SubmapInfo> info = client->GetSubmap(o.submap_id, o.version, out);
-  out.close();
-  if (!info.ok() || !out) {
-    std::remove(tmp.c_str());
-    if (!info.ok()) return ReportError(kCmd, info.status());
-    return ReportError(kCmd, absl::DataLossError(absl::StrCat("writing '", o.output, "' failed")));
-  }
-  if (std::rename(tmp.c_str(), o.output.c_str()) != 0) {
-    std::remove(tmp.c_str());
-    return ReportError(kCmd,
-                       absl::PermissionDeniedError(absl::StrCat("cannot write '", o.output, "'")));
-  }
-  std::cout << "wrote " << o.output << ": submap " << info->submap_id() << " version "
-            << info->version() << ", " << info->byte_size() << " bytes" << std::endl;
+  v1::SubmapInfo info;
+  // Streamed straight to a temporary file next to the target, renamed when complete.
+  const absl::Status written = WriteFileAtomically(o.output, [&](std::ostream& out) {
+    absl::StatusOr<v1::SubmapInfo> got = client->GetSubmap(o.submap_id, o.version, out);
+    if (got.ok()) info = *got;
+    return got.status();
+  });
+  if (!written.ok()) return ReportError("get", written);
+  std::cout << "wrote " << o.output << ": submap " << info.submap_id() << " version "
+            << info.version() << ", " << info.byte_size() << " bytes" << std::endl;
   return kExitOk;
 }
 

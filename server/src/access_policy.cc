@@ -18,7 +18,8 @@ namespace {
 
 // The rule of every RPC. A method missing here is refused for every caller. The edge and
 // anchor RPCs make up the admin control of the atlas (ListEdges included: it shows the
-// rejected and pinned edges an admin works on), so they need an admin token.
+// rejected and pinned edges an admin works on), so they need an admin token; so does Backup,
+// which hands out every robot's maps at once.
 const std::map<std::string_view, Access>& AccessRules() {
   static const std::map<std::string_view, Access> rules = {
       {"UploadSubmap", Access::kOwnRobot}, {"DeleteSubmap", Access::kOwnRobot},
@@ -29,6 +30,7 @@ const std::map<std::string_view, Access>& AccessRules() {
       {"ListEdges", Access::kAdmin},       {"RejectEdge", Access::kAdmin},
       {"PinEdge", Access::kAdmin},         {"LinkSubmaps", Access::kAdmin},
       {"Realign", Access::kAdmin},         {"SetAnchor", Access::kAdmin},
+      {"Backup", Access::kAdmin},
   };
   return rules;
 }

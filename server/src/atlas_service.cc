@@ -3,6 +3,7 @@
 #include <spdlog/spdlog.h>
 
 #include <chrono>
+#include <fstream>
 
 #include "absl/strings/str_cat.h"
 #include "atlas/common/printable.h"
@@ -31,6 +32,26 @@ alignment::StopCheck CallStop(const grpc::ServerContext& context) {
 }
 
 grpc::Status ClientGone() { return ToGrpcStatus(absl::CancelledError("client gone")); }
+
+// Streams the file at `path` in kChunkBytes chunks, asking `stop` before each one.
+grpc::Status StreamFileChunks(const std::string& path, const alignment::StopCheck& stop,
+                              grpc::ServerWriter<v1::BackupChunk>* writer) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) return ToGrpcStatus(absl::InternalError(absl::StrCat("cannot read '", path, "'")));
+  std::string buffer(kChunkBytes, '\0');
+  v1::BackupChunk message;
+  while (in) {
+    if (auto status = stop(); !status.ok()) return ToGrpcStatus(status);
+    in.read(buffer.data(), static_cast<std::streamsize>(buffer.size()));
+    const auto got = static_cast<size_t>(in.gcount());
+    if (got == 0) break;
+    message.set_chunk(buffer.data(), got);
+    if (!writer->Write(message)) return ClientGone();
+  }
+  if (in.bad())
+    return ToGrpcStatus(absl::DataLossError(absl::StrCat("reading '", path, "' failed")));
+  return grpc::Status::OK;
+}
 
 }  // namespace
 
@@ -355,6 +376,32 @@ grpc::Status AtlasServiceImpl::SetAnchor(grpc::ServerContext* context,
   if (!component.ok()) return ToGrpcStatus(component.status());
   *response = ComponentToProto(*component);
   return grpc::Status::OK;
+}
+
+grpc::Status AtlasServiceImpl::Backup(grpc::ServerContext* context,
+                                      const v1::BackupRequest* /*request*/,
+                                      grpc::ServerWriter<v1::BackupChunk>* writer) {
+  auto caller = Admit(*context, "Backup");
+  if (!caller.ok()) return ToGrpcStatus(caller.status());
+  const alignment::StopCheck call_stop = CallStop(*context);
+  auto copy = coordinator_.Backup(call_stop);
+  if (!copy.ok()) {
+    logger_->warn("event=backup_refused code={} error=\"{}\"",
+                  absl::StatusCodeToString(copy.status().code()),
+                  common::Printable(std::string(copy.status().message())));
+    return ToGrpcStatus(copy.status());
+  }
+  v1::BackupChunk message;
+  message.mutable_info()->set_byte_size(copy->report.bytes);
+  message.mutable_info()->set_schema_version(static_cast<uint32_t>(copy->schema_version));
+  if (!writer->Write(message)) return ClientGone();
+  // A shutdown ends the stream too (gRPC cancels the call once the grace is over, then the
+  // coordinator stops): the copy is dropped rather than holding the server up.
+  const alignment::StopCheck stop = [this, &call_stop]() -> absl::Status {
+    if (coordinator_.stopping()) return absl::UnavailableError("atlasd is shutting down");
+    return call_stop();
+  };
+  return StreamFileChunks(copy->file->path(), stop, writer);
 }
 
 }  // namespace atlas::server

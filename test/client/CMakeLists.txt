@@ -45,5 +45,7 @@ if(TARGET atlasctl)
       PRIVATE ATLAS_MAKE_TEST_CERTS="${ATLAS_MAKE_TEST_CERTS}")
     # The admin subcommands (edges, link, anchor, realign) against a real atlasd.
     atlas_add_process_test(atlasctl_admin_test atlasctl atlasd)
+    # atlasctl backup during an upload, restored on a second atlasd; admin only.
+    atlas_add_process_test(atlasctl_backup_test atlasctl atlasd)
   endif()
 endif()

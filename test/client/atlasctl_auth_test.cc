@@ -4,87 +4,35 @@
 // to serve 0.0.0.0 without auth is checked before it binds anything.
 #include <gtest/gtest.h>
 
-#include <chrono>
 #include <cstdlib>
 #include <string>
-#include <thread>
 #include <vector>
 
+#include "auth_daemon.h"
 #include "process_runner.h"
 
 namespace atlas::client {
 namespace {
 
-using testing::BackgroundProcess;
+using testing::AuthConfig;
+using testing::Daemon;
 using testing::Lines;
+using testing::MadeToken;
 using testing::ProcessResult;
 using testing::ReadWholeFile;
 using testing::RunProcess;
+using testing::TokenNew;
 
 const std::string kMap = std::string(ATLAS_TEST_DATA_DIR) + "/geb079.bt";
-
-struct MadeToken {
-  std::string token;
-  std::string config_line;
-};
-
-MadeToken TokenNew(const std::vector<std::string>& args) {
-  std::vector<std::string> argv = {ATLASCTL_PATH, "token", "new"};
-  argv.insert(argv.end(), args.begin(), args.end());
-  const ProcessResult r = RunProcess(argv, 60);
-  EXPECT_EQ(r.exit_code, 0) << r.err;
-  const std::vector<std::string> lines = Lines(r.out);
-  MadeToken made;
-  if (lines.size() == 3 && lines[0].rfind("token: ", 0) == 0) {
-    made.token = lines[0].substr(7);
-    made.config_line = lines[2];
-  }
-  EXPECT_EQ(made.token.size(), 64u) << r.out;
-  return made;
-}
-
-// A running atlasd with the given config text, stopped at the end of the test.
-class Daemon {
- public:
-  Daemon(const std::string& dir, const std::string& config_text) : dir_(dir) {
-    testing::WriteWholeFile(dir + "/atlasd.yaml", config_text);
-    process_ = testing::StartProcess({ATLASD_PATH, "--config", dir + "/atlasd.yaml", "--db",
-                                      dir + "/atlas.db", "--port-file", dir + "/port"},
-                                     dir + "/atlasd.out", dir + "/atlasd.err");
-    for (int i = 0; i < 600 && address_.empty(); ++i) {
-      std::this_thread::sleep_for(std::chrono::milliseconds(100));
-      std::string text = ReadWholeFile(dir + "/port");
-      if (!text.empty() && text.back() == '\n') address_ = text.substr(0, text.size() - 1);
-    }
-  }
-  ~Daemon() { testing::StopProcess(process_); }
-  const std::string& address() const { return address_; }
-  std::string Errors() const { return ReadWholeFile(dir_ + "/atlasd.err"); }
-
- private:
-  std::string dir_;
-  BackgroundProcess process_;
-  std::string address_;
-};
 
 class AtlasctlAuthTest : public ::testing::Test {
  protected:
   void SetUp() override { dir_ = testing::MakeTempDir("atlasctl_auth_"); }
   void TearDown() override { testing::RemoveTree(dir_); }
 
-  ProcessResult Ctl(const std::string& address, std::vector<std::string> args,
+  ProcessResult Ctl(const std::string& address, const std::vector<std::string>& args,
                     const std::vector<std::string>& env = {}) {
-    std::vector<std::string> argv = {"/usr/bin/env"};
-    argv.insert(argv.end(), env.begin(), env.end());
-    argv.insert(argv.end(), {ATLASCTL_PATH, "--server", address});
-    argv.insert(argv.end(), args.begin(), args.end());
-    return RunProcess(argv, 120);
-  }
-
-  static std::string AuthConfig(const std::vector<MadeToken>& tokens) {
-    std::string yaml = "listen: 127.0.0.1:0\nworkers: 1\nauth: on\ntokens:\n";
-    for (const MadeToken& made : tokens) yaml += made.config_line + "\n";
-    return yaml;
+    return testing::CtlAt(address, args, env);
   }
 
   std::string dir_;

@@ -23,6 +23,7 @@ atlas_add_test(test_server_units
 atlas_add_test(test_server_grpc
   SOURCES
     server_admin_test.cc
+    server_backup_test.cc
     server_bad_input_test.cc
     server_flow_test.cc
     server_region_limits_test.cc

@@ -94,6 +94,10 @@ class AtlasClient {
   // The submap's component after the change.
   absl::StatusOr<v1::Component> SetAnchor(const std::string& submap_id);
 
+  // Writes an online copy of the whole database to `out` as it arrives (admin); returns its
+  // info. DATA_LOSS when fewer bytes arrive than the info announced.
+  absl::StatusOr<v1::BackupInfo> Backup(std::ostream& out);
+
   // grpc.health.v1.Health/Check for `service` ("" = the whole server). Called through the
   // generic stub with a hand-encoded request, because Debian's gRPC ships no health stub.
   absl::StatusOr<HealthState> CheckHealth(const std::string& service = "");

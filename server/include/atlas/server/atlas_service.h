@@ -70,6 +70,8 @@ class AtlasServiceImpl final
                        v1::Job* response) override;
   grpc::Status SetAnchor(grpc::ServerContext* context, const v1::SubmapIdRequest* request,
                          v1::Component* response) override;
+  grpc::Status Backup(grpc::ServerContext* context, const v1::BackupRequest* request,
+                      grpc::ServerWriter<v1::BackupChunk>* writer) override;
 
  private:
   // Every handler starts here: the caller behind the call's token, if `method`'s rule admits

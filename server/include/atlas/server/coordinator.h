@@ -31,6 +31,7 @@
 #include "atlas/server/octree_cache.h"
 #include "atlas/server/prepared_cache.h"
 #include "atlas/server/region_service.h"
+#include "atlas/server/temp_file.h"
 #include "atlas/server/worker_pool.h"
 #include "atlas/storage/atlas_db.h"
 
@@ -51,6 +52,9 @@ class Coordinator {
     uint64_t prepared_cache_bytes = 512ull << 20;  // prepared-map cache, bytes
     RegionLimits region_limits;                    // what one region query may build and return
     JobLimits jobs;                                // time budget, candidates, threads per job
+    // The database file: backups are made next to it, through a connection of their own.
+    // Empty or ":memory:" = no file, so Backup() is refused.
+    std::string db_path;
   };
   // `aligner`: created (and so validated) from the configuration at start-up.
   Coordinator(const Params& params, std::unique_ptr<storage::AtlasDb> db,
@@ -122,6 +126,18 @@ class Coordinator {
   // the component as published afterwards. NOT_FOUND for an unknown submap.
   absl::StatusOr<GraphModel::ComponentInfo> SetAnchor(const std::string& submap_id);
 
+  // An online copy of the whole database in a temporary file next to it (removed when `file`
+  // goes away). The copy is made through a connection of its own, in page steps, so uploads,
+  // jobs and reads go on meanwhile through the shared one. `stop` is asked before and after the
+  // copy. Errors: FAILED_PRECONDITION for an atlas without a database file, UNAVAILABLE once
+  // Shutdown began, the status of `stop`, or the storage's error.
+  struct BackupCopy {
+    std::unique_ptr<TempFile> file;
+    storage::AtlasDb::BackupReport report;
+    int schema_version = 0;  // the copy's PRAGMA user_version
+  };
+  absl::StatusOr<BackupCopy> Backup(const alignment::StopCheck& stop = {});
+
   JobEvents& events() { return events_; }
   OctreeCache& cache() { return cache_; }
   PreparedCache& prepared() { return prepared_; }
@@ -151,6 +167,7 @@ class Coordinator {
   const alignment::Aligner aligner_;
   alignment::CancelToken cancel_;  // set once the shutdown grace is over
   std::atomic<bool> stopping_{false};
+  std::atomic<uint64_t> backups_made_{0};  // numbers the backups' temporary files
   JobRunner runner_;
   RegionService regions_;
   WorkerPool pool_;  // last: destroyed (joined) first, while everything its tasks use lives
