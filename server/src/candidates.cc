@@ -1,6 +1,7 @@
 #include "atlas/server/candidates.h"
 
 #include <algorithm>
+#include <set>
 
 namespace atlas::server {
 namespace {
@@ -18,6 +19,17 @@ bool AlignFirst(const Candidate& a, const Candidate& b) {
   return a.submap.uploaded_unix_ms > b.submap.uploaded_unix_ms;
 }
 
+// Submaps that share a rejected edge with `submap_id`, in either direction.
+std::set<std::string> RejectedPartners(const GraphModel& graph, const std::string& submap_id) {
+  std::set<std::string> partners;
+  for (const storage::EdgeRecord& edge : graph.edges) {
+    if (edge.status != storage::EdgeStatus::kRejected) continue;
+    if (edge.from_submap_id == submap_id) partners.insert(edge.to_submap_id);
+    if (edge.to_submap_id == submap_id) partners.insert(edge.from_submap_id);
+  }
+  return partners;
+}
+
 }  // namespace
 
 CandidateSelection SelectCandidates(const GraphModel& graph, const storage::SubmapRecord& submap,
@@ -25,11 +37,16 @@ CandidateSelection SelectCandidates(const GraphModel& graph, const storage::Subm
                                     const SignatureLookup& signature_of, size_t max_candidates) {
   const GraphModel::Node* own = graph.FindNode(submap.submap_id);
   const std::string own_component = own != nullptr ? own->component_id : submap.submap_id;
+  const std::set<std::string> rejected = RejectedPartners(graph, submap.submap_id);
   CandidateSelection selection;
   std::vector<Candidate> all;
   for (const GraphModel::Node& node : graph.nodes) {
     if (node.submap.submap_id == submap.submap_id) continue;
     ++selection.considered;
+    if (rejected.count(node.submap.submap_id) > 0) {
+      ++selection.skipped_rejected;
+      continue;
+    }
     if (!ResolutionsCompatible(node.submap.resolution, submap.resolution)) {
       ++selection.skipped_resolution;
       continue;

@@ -29,6 +29,9 @@ std::string SearchSummary(const CandidateSelection& selection, size_t tried, siz
   if (selection.skipped_resolution > 0) {
     absl::StrAppend(&summary, "; ", selection.skipped_resolution, " skipped for their resolution");
   }
+  if (selection.skipped_rejected > 0) {
+    absl::StrAppend(&summary, "; ", selection.skipped_rejected, " skipped for a rejected edge");
+  }
   if (matched == 0) absl::StrAppend(&summary, "; stays its own component until a later upload");
   return summary;
 }

@@ -4,6 +4,7 @@
 
 #include <map>
 #include <string>
+#include <tuple>
 #include <vector>
 
 namespace atlas::server {
@@ -96,6 +97,26 @@ TEST(CandidatesTest, ASubmapNotYetInTheGraphIsItsOwnComponent) {
   ASSERT_EQ(selection.chosen.size(), 2u);
   EXPECT_TRUE(selection.chosen[0].other_component);
   EXPECT_TRUE(selection.chosen[1].other_component);
+}
+
+TEST(CandidatesTest, APairWithARejectedEdgeIsNeverTriedAgain) {
+  GraphModel graph = Graph({{"a", "a"}, {"b", "b"}, {"c", "c"}, {"new", "new"}});
+  for (const auto& [from, to, status] :
+       std::vector<std::tuple<std::string, std::string, storage::EdgeStatus>>{
+           {"a", "new", storage::EdgeStatus::kRejected},
+           {"new", "b", storage::EdgeStatus::kRejected},
+           {"c", "new", storage::EdgeStatus::kSuperseded}}) {
+    storage::EdgeRecord edge;
+    edge.from_submap_id = from;
+    edge.to_submap_id = to;
+    edge.status = status;
+    graph.edges.push_back(edge);
+  }
+  const CandidateSelection selection = SelectCandidates(
+      graph, graph.nodes.back().submap, Signature({1.0f}),
+      [](const storage::SubmapRecord&) { return std::optional<alignment::MapSignature>(); }, 10);
+  EXPECT_EQ(Ids(selection), (std::vector<std::string>{"c"}));
+  EXPECT_EQ(selection.skipped_rejected, 2u);
 }
 
 }  // namespace

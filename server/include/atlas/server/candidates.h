@@ -3,7 +3,8 @@
 // own component only closes a cycle), then by signature similarity (highest first; a candidate
 // whose signature is not known yet comes after the known ones, newest upload first), capped at
 // max_candidates. Pairs whose resolutions differ by more than kMaxResolutionRatio are skipped:
-// the aligner cannot match structure seen at such different scales.
+// the aligner cannot match structure seen at such different scales. A pair an admin rejected an
+// edge of is skipped too, so a search never brings back a match that was judged wrong.
 //
 // Thread safety: free function on values; thread-safe.
 #pragma once
@@ -32,6 +33,7 @@ struct CandidateSelection {
   std::vector<Candidate> chosen;  // in the order to align
   size_t considered = 0;          // submaps other than the new one
   size_t skipped_resolution = 0;  // left out for their resolution ratio
+  size_t skipped_rejected = 0;    // left out: an edge between the pair was rejected
 };
 
 using SignatureLookup =
