@@ -18,7 +18,7 @@ EdgeTier TierOf(const storage::EdgeRecord& edge) {
 double VerificationOf(const storage::EdgeRecord& edge) {
   const auto it = edge.scores.find(kVerificationScoreKey);
   if (it == edge.scores.end() || !std::isfinite(it->second)) return 0.0;
-  return std::clamp(it->second, 0.0, 1.0);
+  return std::clamp(it->second, 0.0, kMaxVerificationScore);
 }
 
 double WeakestTranslationalInformation(const storage::Information6d& information) {

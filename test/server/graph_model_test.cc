@@ -124,6 +124,18 @@ TEST(GraphModelTest, AmongValidatedEdgesTheHigherVerificationWins) {
   EXPECT_FALSE(graph.IsTreeEdge(1));
 }
 
+// Verification scores run to 2 (both maps' overlap shares): above 1 they still rank.
+TEST(GraphModelTest, VerificationScoresAboveOneStillRank) {
+  const Eigen::Isometry3d T_a_b = Pose(0.2, 4, 0, 0);
+  const Eigen::Isometry3d T_b_c = Pose(-0.1, 3, 1, 0);
+  const Eigen::Isometry3d T_a_c = Pose(0.1, 7.5, 1.2, 0);
+  const std::vector<storage::EdgeRecord> edges = {
+      Aligned("a", "b", T_a_b, 1.9), Aligned("b", "c", T_b_c, 1.2), Aligned("a", "c", T_a_c, 1.8)};
+  const GraphModel graph = BuildGraphModel({Submap("a"), Submap("b"), Submap("c")}, edges);
+  EXPECT_TRUE(graph.FindNode("c")->T_component_submap.isApprox(T_a_c, 1e-12));
+  EXPECT_FALSE(graph.IsTreeEdge(1));
+}
+
 TEST(GraphModelTest, PinnedAndManualEdgesBeatValidatedOnes) {
   const Eigen::Isometry3d T_a_b = Pose(0.2, 4, 0, 0);
   const Eigen::Isometry3d T_b_c = Pose(-0.1, 3, 1, 0);

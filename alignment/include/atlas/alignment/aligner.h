@@ -118,9 +118,11 @@ struct AlignResult {
   // pose applied in the scene frame: (rx, ry, rz) in radians about the model centroid, then
   // (tx, ty, tz) in metres. Zero when the pipeline could not estimate it.
   Eigen::Matrix<double, 6, 6> information = Eigen::Matrix<double, 6, 6>::Zero();
-  double overlap = 0.0;             // share of the smaller map's occupied voxels in the overlap
-  double verification_score = 0.0;  // occupancy verification of the returned pose
-  double runner_up_score = 0.0;     // best distinct passing pose's score; 0 when none
+  double overlap = 0.0;  // share of the smaller map's occupied voxels in the overlap
+  // Occupancy verification of the returned pose: both maps' overlap shares minus a conflict
+  // penalty, at most 2.
+  double verification_score = 0.0;
+  double runner_up_score = 0.0;  // best distinct passing pose's score; 0 when none
   AlignReason reason_code = AlignReason::kNone;
   std::string reason;                    // empty on success; a readable sentence otherwise
   std::string method;                    // the pipeline that ran

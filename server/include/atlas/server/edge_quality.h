@@ -19,14 +19,18 @@
 
 namespace atlas::server {
 
-// The score key under which an alignment edge stores AlignResult::verification_score, in [0, 1].
+// The score key under which an alignment edge stores AlignResult::verification_score.
 inline constexpr char kVerificationScoreKey[] = "verification_score";
+// The occupancy verifier's score is the model's plus the scene's overlap share (each in [0, 1])
+// minus a conflict penalty, so a perfect match scores 2.
+inline constexpr double kMaxVerificationScore = 2.0;
 
 enum class EdgeTier : int { kUnverified = 1, kGiven = 2, kValidated = 3, kAdmin = 4 };
 
 struct EdgeQuality {
   EdgeTier tier = EdgeTier::kUnverified;
-  double verification = 0.0;  // the edge's verification score clamped to [0, 1]; 0 when absent
+  // The edge's verification score clamped to [0, kMaxVerificationScore]; 0 when absent.
+  double verification = 0.0;
   // Smallest eigenvalue of the translational 3x3 block of the information matrix (1/m^2): the
   // edge's weakest direction; 0 when unknown.
   double information = 0.0;
