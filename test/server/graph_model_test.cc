@@ -254,12 +254,12 @@ TEST(EdgeQualityTest, TiersThenVerificationThenInformation) {
   sliding.information.bottomRightCorner<3, 3>() = Eigen::Vector3d(400, 900, 1).asDiagonal();
   EXPECT_DOUBLE_EQ(QualityOf(sharp).information, 100.0);
   EXPECT_TRUE(QualityOf(sliding) < QualityOf(sharp));
-  // Scores outside [0, 1] or not finite do not outrank a real score.
+  // Scores outside [0, kMaxVerificationScore] or not finite do not outrank a real score.
   storage::EdgeRecord bogus = strong;
   bogus.scores[kVerificationScoreKey] = std::nan("");
   EXPECT_DOUBLE_EQ(QualityOf(bogus).verification, 0.0);
   bogus.scores[kVerificationScoreKey] = 7.0;
-  EXPECT_DOUBLE_EQ(QualityOf(bogus).verification, 1.0);
+  EXPECT_DOUBLE_EQ(QualityOf(bogus).verification, kMaxVerificationScore);
 }
 
 TEST(DotWriterTest, ClustersStatusesRobotsAndAnchors) {
