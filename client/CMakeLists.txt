@@ -3,7 +3,7 @@
 find_package(CLI11 REQUIRED)
 find_package(nlohmann_json REQUIRED)
 find_package(PkgConfig REQUIRED)
-find_package(ZLIB REQUIRED)
+find_package(PNG REQUIRED)
 # libcrypto: random bytes and SHA-256 for `atlasctl token new`.
 find_package(OpenSSL REQUIRED)
 pkg_check_modules(GVC REQUIRED IMPORTED_TARGET libgvc libcgraph)
@@ -20,7 +20,7 @@ target_include_directories(atlas_client
   PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
 target_link_libraries(atlas_client
   PUBLIC atlas_proto atlas_alignment
-  PRIVATE CLI11::CLI11 nlohmann_json::nlohmann_json PkgConfig::GVC ZLIB::ZLIB OpenSSL::Crypto)
+  PRIVATE CLI11::CLI11 nlohmann_json::nlohmann_json PkgConfig::GVC PNG::PNG OpenSSL::Crypto)
 target_compile_definitions(atlas_client PRIVATE ATLAS_VERSION="${PROJECT_VERSION}")
 atlas_set_warnings(atlas_client)
 

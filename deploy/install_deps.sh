@@ -8,7 +8,7 @@ packages=(
   libgtest-dev libgmock-dev libbenchmark-dev
   liboctomap-dev octomap-tools libpcl-dev libeigen3-dev libboost-dev
   libgrpc++-dev protobuf-compiler-grpc libprotobuf-dev protobuf-compiler
-  libsqlite3-dev graphviz libgraphviz-dev zlib1g-dev
+  libsqlite3-dev graphviz libgraphviz-dev zlib1g-dev libpng-dev
   libcli11-dev libspdlog-dev nlohmann-json3-dev libyaml-cpp-dev
   libssl-dev openssl
 )

@@ -91,7 +91,9 @@ int RunRegion(const GlobalOptions& globals, const RegionOptions& o) {
     params.bounds = &box;
     params.pixel_size = o.png_pixel;
     const TopDownImage image = RenderTopDown(**tree, params);
-    absl::Status written = WriteFileBytes(o.png, EncodePng(image.image));
+    absl::StatusOr<std::string> png = EncodePng(image.image);
+    if (!png.ok()) return ReportError(kCmd, png.status());
+    absl::Status written = WriteFileBytes(o.png, *png);
     if (!written.ok()) return ReportError(kCmd, written);
     std::cout << "top-down: " << image.image.width << " x " << image.image.height << " px at "
               << image.pixel_size << " m/px, heights " << image.min_z << " .. " << image.max_z

@@ -1,7 +1,7 @@
 # Tests of atlas_client and atlasctl. Imported targets are directory-scoped, so the packages the
 # tests use directly are found again here.
 find_package(nlohmann_json REQUIRED)
-find_package(ZLIB REQUIRED)
+find_package(PNG REQUIRED)
 find_package(octomap REQUIRED)
 
 if(NOT TARGET atlas_client)
@@ -17,7 +17,7 @@ atlas_add_test(atlas_client_unit_test
     graph_render_test.cc
     png_writer_test.cc
     top_down_image_test.cc
-  LIBS atlas_client nlohmann_json::nlohmann_json ZLIB::ZLIB)
+  LIBS atlas_client nlohmann_json::nlohmann_json PNG::PNG)
 
 # A test that runs real binaries as processes: NAME_test.cc with the process runner, and
 # <UPPER>_PATH defined for each binary it runs (ATLASCTL_PATH, ATLASD_PATH).

@@ -1,101 +1,89 @@
 #include "atlas/client/png_writer.h"
 
 #include <gtest/gtest.h>
-#include <zlib.h>
+#include <png.h>
+#include <unistd.h>
 
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
 #include <string>
+#include <vector>
 
 namespace atlas::client {
 namespace {
 
-uint32_t U32(const std::string& s, size_t pos) {
-  return (uint32_t{static_cast<uint8_t>(s[pos])} << 24) |
-         (uint32_t{static_cast<uint8_t>(s[pos + 1])} << 16) |
-         (uint32_t{static_cast<uint8_t>(s[pos + 2])} << 8) |
-         uint32_t{static_cast<uint8_t>(s[pos + 3])};
-}
-
-struct Chunk {
-  std::string type;
-  std::string data;
-  bool crc_ok = false;
+struct Decoded {
+  int width = 0;
+  int height = 0;
+  std::vector<uint8_t> rgb;
 };
 
-// Splits a PNG file into its chunks, checking each CRC.
-std::vector<Chunk> ParseChunks(const std::string& png) {
-  std::vector<Chunk> chunks;
-  size_t pos = 8;
-  while (pos + 12 <= png.size()) {
-    const uint32_t length = U32(png, pos);
-    Chunk c;
-    c.type = png.substr(pos + 4, 4);
-    c.data = png.substr(pos + 8, length);
-    const uLong crc = crc32(0L, reinterpret_cast<const Bytef*>(png.data() + pos + 4), length + 4);
-    c.crc_ok = crc == U32(png, pos + 8 + length);
-    chunks.push_back(c);
-    pos += 12 + length;
+// Reads a PNG file back with libpng, as any viewer would, converted to 8-bit RGB.
+Decoded DecodeWithLibpng(const std::string& path) {
+  png_image png{};
+  png.version = PNG_IMAGE_VERSION;
+  Decoded out;
+  if (png_image_begin_read_from_file(&png, path.c_str()) == 0) {
+    ADD_FAILURE() << "libpng cannot read " << path << ": " << png.message;
+    return out;
   }
-  EXPECT_EQ(pos, png.size());
-  return chunks;
+  png.format = PNG_FORMAT_RGB;
+  out.rgb.resize(PNG_IMAGE_SIZE(png));
+  if (png_image_finish_read(&png, nullptr, out.rgb.data(), 0, nullptr) == 0) {
+    ADD_FAILURE() << "libpng cannot decode " << path << ": " << png.message;
+    return out;
+  }
+  out.width = static_cast<int>(png.width);
+  out.height = static_cast<int>(png.height);
+  return out;
 }
 
-TEST(EncodePng, HeaderIhdrAndPixelsDecode) {
-  RgbImage image(3, 2, 255, 255, 255);
-  image.Set(0, 0, 10, 20, 30);
-  image.Set(2, 1, 200, 100, 50);
-  const std::string png = EncodePng(image);
-  ASSERT_GE(png.size(), 8u);
-  EXPECT_EQ(png.substr(0, 8), std::string("\x89PNG\r\n\x1a\n", 8));
+std::string WriteTemp(const std::string& bytes, const std::string& name) {
+  const std::string path =
+      (std::filesystem::temp_directory_path() / (name + "_" + std::to_string(getpid()) + ".png"))
+          .string();
+  std::ofstream(path, std::ios::binary) << bytes;
+  return path;
+}
 
-  const std::vector<Chunk> chunks = ParseChunks(png);
-  ASSERT_EQ(chunks.size(), 3u);
-  EXPECT_EQ(chunks[0].type, "IHDR");
-  EXPECT_EQ(chunks[1].type, "IDAT");
-  EXPECT_EQ(chunks[2].type, "IEND");
-  for (const Chunk& c : chunks) EXPECT_TRUE(c.crc_ok) << c.type;
-
-  const std::string& ihdr = chunks[0].data;
-  ASSERT_EQ(ihdr.size(), 13u);
-  EXPECT_EQ(U32(ihdr, 0), 3u);  // width
-  EXPECT_EQ(U32(ihdr, 4), 2u);  // height
-  EXPECT_EQ(ihdr[8], 8);        // bit depth
-  EXPECT_EQ(ihdr[9], 2);        // truecolour
-  EXPECT_EQ(ihdr[10], 0);
-  EXPECT_EQ(ihdr[11], 0);
-  EXPECT_EQ(ihdr[12], 0);
-
-  const size_t raw_size = (3 * 3 + 1) * 2;
-  std::string raw(raw_size + 16, '\0');
-  uLongf raw_len = raw.size();
-  ASSERT_EQ(
-      uncompress(reinterpret_cast<Bytef*>(raw.data()), &raw_len,
-                 reinterpret_cast<const Bytef*>(chunks[1].data.data()), chunks[1].data.size()),
-      Z_OK);
-  ASSERT_EQ(raw_len, raw_size);
-  EXPECT_EQ(raw[0], 0);   // filter type of row 0
-  EXPECT_EQ(raw[10], 0);  // filter type of row 1
-  EXPECT_EQ(static_cast<uint8_t>(raw[1]), 10);
-  EXPECT_EQ(static_cast<uint8_t>(raw[2]), 20);
-  EXPECT_EQ(static_cast<uint8_t>(raw[3]), 30);
-  EXPECT_EQ(static_cast<uint8_t>(raw[4]), 255);
-  EXPECT_EQ(static_cast<uint8_t>(raw[10 + 1 + 6]), 200);
-  EXPECT_EQ(static_cast<uint8_t>(raw[10 + 1 + 7]), 100);
-  EXPECT_EQ(static_cast<uint8_t>(raw[10 + 1 + 8]), 50);
+TEST(EncodePng, FileDecodesBackToTheSamePixels) {
+  RgbImage image(37, 11, 255, 255, 255);
+  for (int y = 0; y < image.height; ++y) {
+    for (int x = 0; x < image.width; ++x) {
+      image.Set(x, y, static_cast<uint8_t>(x * 7), static_cast<uint8_t>(y * 23),
+                static_cast<uint8_t>((x * y) % 256));
+    }
+  }
+  absl::StatusOr<std::string> png = EncodePng(image);
+  ASSERT_TRUE(png.ok()) << png.status();
+  EXPECT_EQ(png->substr(0, 8), std::string("\x89PNG\r\n\x1a\n", 8));
+  const std::string path = WriteTemp(*png, "png_writer_test");
+  const Decoded decoded = DecodeWithLibpng(path);
+  std::remove(path.c_str());
+  EXPECT_EQ(decoded.width, 37);
+  EXPECT_EQ(decoded.height, 11);
+  EXPECT_EQ(decoded.rgb, image.pixels);
 }
 
 TEST(EncodePng, OnePixelImageIsValid) {
-  const std::string png = EncodePng(RgbImage(1, 1, 0, 0, 0), 9);
-  const std::vector<Chunk> chunks = ParseChunks(png);
-  ASSERT_EQ(chunks.size(), 3u);
-  EXPECT_EQ(U32(chunks[0].data, 0), 1u);
-  std::string raw(4, '\x7f');
-  uLongf raw_len = raw.size();
-  ASSERT_EQ(
-      uncompress(reinterpret_cast<Bytef*>(raw.data()), &raw_len,
-                 reinterpret_cast<const Bytef*>(chunks[1].data.data()), chunks[1].data.size()),
-      Z_OK);
-  EXPECT_EQ(raw_len, 4u);
-  EXPECT_EQ(raw, std::string(4, '\0'));
+  absl::StatusOr<std::string> png = EncodePng(RgbImage(1, 1, 10, 20, 30));
+  ASSERT_TRUE(png.ok()) << png.status();
+  const std::string path = WriteTemp(*png, "png_writer_one");
+  const Decoded decoded = DecodeWithLibpng(path);
+  std::remove(path.c_str());
+  EXPECT_EQ(decoded.width, 1);
+  EXPECT_EQ(decoded.height, 1);
+  EXPECT_EQ(decoded.rgb, (std::vector<uint8_t>{10, 20, 30}));
+}
+
+TEST(EncodePng, RefusesAnImageWithoutPixelsOrWithAShortBuffer) {
+  EXPECT_EQ(EncodePng(RgbImage()).status().code(), absl::StatusCode::kInvalidArgument);
+  RgbImage short_buffer(4, 4);
+  short_buffer.pixels.resize(10);
+  absl::StatusOr<std::string> png = EncodePng(short_buffer);
+  EXPECT_EQ(png.status().code(), absl::StatusCode::kInvalidArgument);
+  EXPECT_NE(png.status().message().find("48 bytes"), std::string::npos) << png.status();
 }
 
 }  // namespace

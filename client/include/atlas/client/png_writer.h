@@ -1,5 +1,6 @@
-// A minimal PNG encoder: 8-bit RGB, no interlace, filter type 0 on every row, one zlib-compressed
-// IDAT chunk (PNG specification, ISO/IEC 15948). Enough for atlasctl's top-down pictures.
+// PNG files of 8-bit RGB pictures, encoded by libpng (its simplified write API, which reports
+// failures as data instead of the long jumps of the classic API). Every picture atlasctl writes
+// (region --png, the grid PNG, render) goes through EncodePng.
 //
 // Thread safety: free functions and a value type, safe to use concurrently.
 #pragma once
@@ -7,6 +8,8 @@
 #include <cstdint>
 #include <string>
 #include <vector>
+
+#include "absl/status/statusor.h"
 
 namespace atlas::client {
 
@@ -23,8 +26,8 @@ struct RgbImage {
   }
 };
 
-// The bytes of a PNG file. Asserts width, height >= 1 and a matching pixel buffer.
-// compression_level: zlib level 0..9.
-std::string EncodePng(const RgbImage& image, int compression_level = 6);
+// The bytes of a PNG file (8-bit RGB, no interlace). INVALID_ARGUMENT for an image without
+// pixels or whose buffer does not match its size; INTERNAL with libpng's message if it fails.
+absl::StatusOr<std::string> EncodePng(const RgbImage& image);
 
 }  // namespace atlas::client
