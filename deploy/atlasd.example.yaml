@@ -25,6 +25,8 @@ cache_bytes: 1073741824
 region_max_voxels: 40000000
 # Estimated size of the encoded region reply, bytes (256 MiB).
 region_max_reply_bytes: 268435456
+# Cells of one 2D occupancy grid query (QueryGrid2D, atlasctl grid / render).
+region_max_grid_cells: 25000000
 # Upload streams open at once; one more gets RESOURCE_EXHAUSTED.
 max_concurrent_uploads: 64
 # WatchJobs streams open at once (a watcher holds no server thread); one more gets

@@ -285,6 +285,37 @@ absl::StatusOr<v1::RegionInfo> AtlasClient::QueryRegion(const v1::QueryRegionReq
       context, *reader, out, &v1::QueryRegionResponse::info, &v1::QueryRegionResponse::has_info);
 }
 
+absl::StatusOr<GridMap> AtlasClient::QueryGrid2D(const v1::QueryGrid2DRequest& request) {
+  grpc::ClientContext context;
+  SetDeadline(context, params_.rpc_timeout_seconds);
+  auto reader = stub_->QueryGrid2D(&context, request);
+  v1::QueryGrid2DResponse message;
+  GridMap map;
+  bool have_info = false;
+  absl::Status received;
+  while (received.ok() && reader->Read(&message)) {
+    if (message.has_info()) {
+      map.info = message.info();
+      have_info = true;
+    } else if (!have_info) {
+      received = absl::DataLossError("the server's grid rows came before its info message");
+    } else {
+      received = AppendGridRows(message.rows(), map);
+    }
+  }
+  if (!received.ok()) context.TryCancel();
+  const grpc::Status status = reader->Finish();
+  if (!received.ok()) return received;
+  if (!status.ok()) return FromGrpcStatus(status);
+  if (!have_info) return absl::DataLossError("the server's stream carried no info message");
+  if (absl::Status complete =
+          CheckGridComplete(map, request.with_heights(), request.with_sources());
+      !complete.ok()) {
+    return complete;
+  }
+  return map;
+}
+
 absl::StatusOr<v1::BackupInfo> AtlasClient::Backup(std::ostream& out) {
   grpc::ClientContext context;
   SetDeadline(context, params_.rpc_timeout_seconds);

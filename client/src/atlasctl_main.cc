@@ -32,6 +32,8 @@ int main(int argc, char** argv) {
   AddGetCommand(app, globals, outcome);
   AddDeleteCommand(app, globals, outcome);
   AddRegionCommand(app, globals, outcome);
+  AddGridCommand(app, globals, outcome);
+  AddRenderCommand(app, globals, outcome);
   AddGraphCommand(app, globals, outcome);
   AddJobsCommand(app, globals, outcome);
   AddStatusCommand(app, globals, outcome);

@@ -84,6 +84,8 @@ void AddListCommand(CLI::App& app, const GlobalOptions& globals, CommandOutcome&
 void AddGetCommand(CLI::App& app, const GlobalOptions& globals, CommandOutcome& outcome);
 void AddDeleteCommand(CLI::App& app, const GlobalOptions& globals, CommandOutcome& outcome);
 void AddRegionCommand(CLI::App& app, const GlobalOptions& globals, CommandOutcome& outcome);
+void AddGridCommand(CLI::App& app, const GlobalOptions& globals, CommandOutcome& outcome);
+void AddRenderCommand(CLI::App& app, const GlobalOptions& globals, CommandOutcome& outcome);
 void AddGraphCommand(CLI::App& app, const GlobalOptions& globals, CommandOutcome& outcome);
 void AddJobsCommand(CLI::App& app, const GlobalOptions& globals, CommandOutcome& outcome);
 void AddStatusCommand(CLI::App& app, const GlobalOptions& globals, CommandOutcome& outcome);

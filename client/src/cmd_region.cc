@@ -8,19 +8,16 @@
 #include "absl/strings/str_join.h"
 #include "atlas/alignment/box.h"
 #include "atlas/alignment/octree_codec.h"
-#include "atlas/client/matrix_args.h"
 #include "atlas/client/png_writer.h"
 #include "atlas/client/top_down_image.h"
 #include "cli_common.h"
+#include "region_args.h"
 
 namespace atlas::client {
 namespace {
 
 struct RegionOptions {
-  std::string min;
-  std::string max;
-  std::string ref;
-  double resolution = 0.0;
+  RegionArgs region;
   std::string output;
   std::string png;
   double png_pixel = 0.0;
@@ -28,18 +25,9 @@ struct RegionOptions {
 
 int RunRegion(const GlobalOptions& globals, const RegionOptions& o) {
   constexpr const char* kCmd = "region";
-  absl::StatusOr<Eigen::Vector3d> min = ParseVec3(o.min);
-  if (!min.ok()) return ReportUsage(kCmd, absl::StrCat("--min: ", min.status().message()));
-  absl::StatusOr<Eigen::Vector3d> max = ParseVec3(o.max);
-  if (!max.ok()) return ReportUsage(kCmd, absl::StrCat("--max: ", max.status().message()));
-  for (int i = 0; i < 3; ++i) {
-    if ((*min)[i] > (*max)[i]) {
-      return ReportUsage(
-          kCmd, absl::StrCat("--min must not exceed --max on any axis (axis ",
-                             std::string(1, "xyz"[i]), ": ", (*min)[i], " > ", (*max)[i], ")"));
-    }
-  }
-  if (!std::isfinite(o.resolution) || o.resolution < 0) {
+  absl::StatusOr<alignment::Box> box = BoxFromArgs(o.region);
+  if (!box.ok()) return ReportUsage(kCmd, std::string(box.status().message()));
+  if (!std::isfinite(o.region.resolution) || o.region.resolution < 0) {
     return ReportUsage(kCmd, "--resolution must be >= 0 (0 = finest of the merged submaps)");
   }
   if (o.output.empty() && o.png.empty()) {
@@ -56,14 +44,9 @@ int RunRegion(const GlobalOptions& globals, const RegionOptions& o) {
   }
 
   v1::QueryRegionRequest request;
-  request.mutable_box()->mutable_min()->set_x(min->x());
-  request.mutable_box()->mutable_min()->set_y(min->y());
-  request.mutable_box()->mutable_min()->set_z(min->z());
-  request.mutable_box()->mutable_max()->set_x(max->x());
-  request.mutable_box()->mutable_max()->set_y(max->y());
-  request.mutable_box()->mutable_max()->set_z(max->z());
-  request.set_reference_submap_id(o.ref);
-  request.set_resolution(o.resolution);
+  *request.mutable_box() = BoxToProto(*box);
+  request.set_reference_submap_id(o.region.ref);
+  request.set_resolution(o.region.resolution);
   request.set_format(format == alignment::OctreeFormat::kBinary ? v1::OCTREE_FORMAT_BT
                                                                 : v1::OCTREE_FORMAT_OT);
 
@@ -86,9 +69,8 @@ int RunRegion(const GlobalOptions& globals, const RegionOptions& o) {
   if (!o.png.empty()) {
     absl::StatusOr<std::unique_ptr<octomap::OcTree>> tree = alignment::DecodeOctree(data, format);
     if (!tree.ok()) return ReportError(kCmd, tree.status());
-    const alignment::Box box = alignment::Box::FromCorners(*min, *max);
     TopDownParams params;
-    params.bounds = &box;
+    params.bounds = &*box;
     params.pixel_size = o.png_pixel;
     const TopDownImage image = RenderTopDown(**tree, params);
     absl::StatusOr<std::string> png = EncodePng(image.image);
@@ -108,11 +90,7 @@ void AddRegionCommand(CLI::App& app, const GlobalOptions& globals, CommandOutcom
   auto options = std::make_shared<RegionOptions>();
   CLI::App* cmd = app.add_subcommand(
       "region", "Merged map of an axis-aligned box (in the reference submap's frame)");
-  cmd->add_option("--min", options->min, "Box corner X,Y,Z (metres)")->required();
-  cmd->add_option("--max", options->max, "Box corner X,Y,Z (metres)")->required();
-  cmd->add_option("--ref", options->ref,
-                  "Reference submap (default: anchor of the largest component)");
-  cmd->add_option("--resolution", options->resolution, "Voxel size, metres (0 = finest)");
+  AddRegionArgs(*cmd, options->region, /*with_band=*/false);
   cmd->add_option("-o,--output", options->output, "Output OctoMap (.bt or .ot)");
   cmd->add_option("--png", options->png, "Also write a top-down picture of the merged map");
   cmd->add_option("--png-pixel", options->png_pixel, "Metres per pixel of --png (0 = resolution)");

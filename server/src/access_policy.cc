@@ -30,7 +30,7 @@ const std::map<std::string_view, Access>& AccessRules() {
       {"ListEdges", Access::kAdmin},       {"RejectEdge", Access::kAdmin},
       {"PinEdge", Access::kAdmin},         {"LinkSubmaps", Access::kAdmin},
       {"Realign", Access::kAdmin},         {"SetAnchor", Access::kAdmin},
-      {"Backup", Access::kAdmin},
+      {"Backup", Access::kAdmin},          {"QueryGrid2D", Access::kAnyToken},
   };
   return rules;
 }

@@ -69,6 +69,7 @@ absl::StatusOr<std::unique_ptr<AtlasServer>> AtlasServer::Start(
   params.region_threads = EffectiveCores(config);
   params.region_limits.max_voxels = config.region_max_voxels;
   params.region_limits.max_reply_bytes = config.region_max_reply_bytes;
+  params.region_limits.max_grid_cells = config.region_max_grid_cells;
   params.prepared_cache_bytes = config.align.prepared_cache_bytes;
   params.jobs.time_budget_seconds = config.align.time_budget_seconds;
   params.jobs.max_candidates = config.align.max_candidates;

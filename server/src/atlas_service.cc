@@ -10,6 +10,7 @@
 #include "atlas/server/conversions.h"
 #include "atlas/server/dot_writer.h"
 #include "atlas/server/error_mapping.h"
+#include "atlas/server/grid_conversions.h"
 #include "atlas/server/id_check.h"
 
 namespace atlas::server {
@@ -32,6 +33,25 @@ alignment::StopCheck CallStop(const grpc::ServerContext& context) {
 }
 
 grpc::Status ClientGone() { return ToGrpcStatus(absl::CancelledError("client gone")); }
+
+// Streams `bytes` after the info message in kChunkBytes chunks (Response has a `chunk` part).
+template <typename Response>
+grpc::Status WriteChunks(const std::string& bytes, const grpc::ServerContext& context,
+                         grpc::ServerWriter<Response>* writer) {
+  Response message;
+  for (size_t offset = 0; offset < bytes.size(); offset += kChunkBytes) {
+    if (context.IsCancelled()) return ToGrpcStatus(absl::CancelledError("cancelled"));
+    message.set_chunk(bytes.substr(offset, kChunkBytes));
+    if (!writer->Write(message)) return ClientGone();
+  }
+  return grpc::Status::OK;
+}
+
+int64_t MillisecondsSince(std::chrono::steady_clock::time_point start) {
+  return std::chrono::duration_cast<std::chrono::milliseconds>(std::chrono::steady_clock::now() -
+                                                               start)
+      .count();
+}
 
 // Streams the file at `path` in kChunkBytes chunks, asking `stop` before each one.
 grpc::Status StreamFileChunks(const std::string& path, const alignment::StopCheck& stop,
@@ -190,14 +210,7 @@ grpc::Status AtlasServiceImpl::GetSubmap(grpc::ServerContext* context,
   v1::GetSubmapResponse message;
   *message.mutable_info() = SubmapInfoToProto(stored->first, component_id);
   if (!writer->Write(message)) return ClientGone();
-  const std::string& blob = stored->second;
-  for (size_t offset = 0; offset < blob.size(); offset += kChunkBytes) {
-    if (context->IsCancelled()) return ToGrpcStatus(absl::CancelledError("cancelled"));
-    message.Clear();
-    message.set_chunk(blob.substr(offset, kChunkBytes));
-    if (!writer->Write(message)) return ClientGone();
-  }
-  return grpc::Status::OK;
+  return WriteChunks(stored->second, *context, writer);
 }
 
 grpc::Status AtlasServiceImpl::QueryRegion(grpc::ServerContext* context,
@@ -227,10 +240,7 @@ grpc::Status AtlasServiceImpl::QueryRegion(grpc::ServerContext* context,
   }
   logger_->info("event=region reference={} parts={} nodes={} bytes={} ms={}",
                 region->reference_submap_id, region->submap_ids.size(), region->node_count,
-                region->bytes.size(),
-                std::chrono::duration_cast<std::chrono::milliseconds>(
-                    std::chrono::steady_clock::now() - start)
-                    .count());
+                region->bytes.size(), MillisecondsSince(start));
   v1::QueryRegionResponse message;
   v1::RegionInfo* info = message.mutable_info();
   info->set_reference_submap_id(region->reference_submap_id);
@@ -241,10 +251,35 @@ grpc::Status AtlasServiceImpl::QueryRegion(grpc::ServerContext* context,
   info->set_format(FileFormatToProto(region->format));
   info->set_total_bytes(region->bytes.size());
   if (!writer->Write(message)) return ClientGone();
-  for (size_t offset = 0; offset < region->bytes.size(); offset += kChunkBytes) {
+  return WriteChunks(region->bytes, *context, writer);
+}
+
+grpc::Status AtlasServiceImpl::QueryGrid2D(grpc::ServerContext* context,
+                                           const v1::QueryGrid2DRequest* request,
+                                           grpc::ServerWriter<v1::QueryGrid2DResponse>* writer) {
+  auto caller = Admit(*context, "QueryGrid2D");
+  if (!caller.ok()) return ToGrpcStatus(caller.status());
+  auto query = GridQueryFromProto(*request);
+  if (!query.ok()) return ToGrpcStatus(query.status());
+  const auto start = std::chrono::steady_clock::now();
+  auto grid = coordinator_.QueryGrid(*query, CallStop(*context));
+  if (!grid.ok()) {
+    logger_->info("event=grid_refused code={} error=\"{}\"",
+                  absl::StatusCodeToString(grid.status().code()),
+                  common::Printable(std::string(grid.status().message())));
+    return ToGrpcStatus(grid.status());
+  }
+  const alignment::GridFrame& frame = grid->grid.frame;
+  logger_->info("event=grid reference={} parts={} cells={}x{} occupied={} free={} ms={}",
+                grid->reference_submap_id, grid->submaps.size(), frame.width, frame.height,
+                grid->grid.occupied_cells, grid->grid.free_cells, MillisecondsSince(start));
+  v1::QueryGrid2DResponse message;
+  *message.mutable_info() = GridInfoToProto(*grid);
+  if (!writer->Write(message)) return ClientGone();
+  const int rows = RowsPerMessage(*grid, *query, kChunkBytes);
+  for (int first = 0; first < frame.height; first += rows) {
     if (context->IsCancelled()) return ToGrpcStatus(absl::CancelledError("cancelled"));
-    message.Clear();
-    message.set_chunk(region->bytes.substr(offset, kChunkBytes));
+    *message.mutable_rows() = GridRowsToProto(*grid, *query, first, rows);
     if (!writer->Write(message)) return ClientGone();
   }
   return grpc::Status::OK;

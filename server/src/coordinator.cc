@@ -259,16 +259,29 @@ absl::StatusOr<std::shared_ptr<const GraphModel>> Coordinator::Graph() {
   return view_.Current(db_);
 }
 
+alignment::StopCheck Coordinator::RegionStop(const alignment::StopCheck& stop) const {
+  return [this, &stop]() -> absl::Status {
+    if (stopping_) return absl::UnavailableError("atlasd is shutting down");
+    return stop ? stop() : absl::OkStatus();
+  };
+}
+
 absl::StatusOr<RegionResult> Coordinator::QueryRegion(const RegionQuery& query,
                                                       const alignment::StopCheck& stop) {
   if (auto status = CheckOptionalId(query.reference_submap_id, "reference_submap_id");
       !status.ok()) {
     return status;
   }
-  return regions_.Query(query, [this, &stop]() -> absl::Status {
-    if (stopping_) return absl::UnavailableError("atlasd is shutting down");
-    return stop ? stop() : absl::OkStatus();
-  });
+  return regions_.Query(query, RegionStop(stop));
+}
+
+absl::StatusOr<GridResult> Coordinator::QueryGrid(const GridQuery& query,
+                                                  const alignment::StopCheck& stop) {
+  if (auto status = CheckOptionalId(query.reference_submap_id, "reference_submap_id");
+      !status.ok()) {
+    return status;
+  }
+  return regions_.QueryGrid(query, RegionStop(stop));
 }
 
 absl::StatusOr<storage::JobRecord> Coordinator::GetJob(uint64_t job_id) {

@@ -44,6 +44,32 @@ double EncodedBytesOfDenseTree(double voxels, storage::OctreeFileFormat format) 
   return kHeaderBytes + kOtBytesPerNode * (voxels + inner_nodes);
 }
 
+double GridReplyBytes(double cells, bool with_heights, bool with_sources) {
+  return kHeaderBytes + cells * (1.0 + (with_heights ? 4.0 : 0.0) + (with_sources ? 4.0 : 0.0));
+}
+
+absl::Status CheckGridLimits(const GridEstimate& estimate, const RegionLimits& limits,
+                             double resolution) {
+  RegionEstimate region;
+  region.voxels = estimate.voxels;
+  if (absl::Status within = CheckRegionLimits(region, limits, resolution); !within.ok()) {
+    return within;
+  }
+  if (estimate.cells > static_cast<double>(limits.max_grid_cells)) {
+    return absl::ResourceExhaustedError(
+        absl::StrCat("grid query would have ", Figure(estimate.cells), " cells at ",
+                     Figure(resolution), " m, above region_max_grid_cells (", limits.max_grid_cells,
+                     "): ask for a smaller box or a coarser resolution"));
+  }
+  if (estimate.reply_bytes > static_cast<double>(limits.max_reply_bytes)) {
+    return absl::ResourceExhaustedError(absl::StrCat(
+        "grid reply would be up to ", Figure(estimate.reply_bytes), " bytes at ",
+        Figure(resolution), " m, above region_max_reply_bytes (", limits.max_reply_bytes,
+        "): ask for a smaller box, a coarser resolution or fewer layers"));
+  }
+  return absl::OkStatus();
+}
+
 absl::Status CheckRegionLimits(const RegionEstimate& estimate, const RegionLimits& limits,
                                double resolution) {
   if (estimate.voxels > static_cast<double>(limits.max_voxels)) {

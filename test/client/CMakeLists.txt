@@ -17,6 +17,8 @@ atlas_add_test(atlas_client_unit_test
     graph_render_test.cc
     png_writer_test.cc
     top_down_image_test.cc
+    map_server_files_test.cc
+    drawing_test.cc
   LIBS atlas_client nlohmann_json::nlohmann_json PNG::PNG)
 
 # A test that runs real binaries as processes: NAME_test.cc with the process runner, and
@@ -47,5 +49,17 @@ if(TARGET atlasctl)
     atlas_add_process_test(atlasctl_admin_test atlasctl atlasd)
     # atlasctl backup during an upload, restored on a second atlasd; admin only.
     atlas_add_process_test(atlasctl_backup_test atlasctl atlasd)
+    # atlasctl grid (map_server PGM + YAML, PNG) and render against a real atlasd.
+    atlas_add_process_test(atlasctl_grid_test atlasctl atlasd)
+    target_link_libraries(atlasctl_grid_test PRIVATE PNG::PNG)
   endif()
+endif()
+
+# atlasctl render's picture on real maps from a real in-process atlasd (the server tests'
+# fixture).
+if(TARGET atlas_server)
+  atlas_add_test(atlas_client_render_test
+    SOURCES grid_render_test.cc
+    LIBS atlas_client atlas_server PNG::PNG)
+  target_include_directories(atlas_client_render_test PRIVATE ${PROJECT_SOURCE_DIR}/test/server)
 endif()

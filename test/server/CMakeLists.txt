@@ -26,6 +26,7 @@ atlas_add_test(test_server_grpc
     server_backup_test.cc
     server_bad_input_test.cc
     server_flow_test.cc
+    server_grid_test.cc
     server_region_limits_test.cc
     server_limits_test.cc
   LIBS atlas_server)

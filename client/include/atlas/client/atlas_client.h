@@ -21,6 +21,7 @@
 
 #include "absl/status/status.h"
 #include "absl/status/statusor.h"
+#include "atlas/client/grid_map.h"
 #include "atlas/v1/atlas.grpc.pb.h"
 
 namespace atlas::client {
@@ -68,6 +69,10 @@ class AtlasClient {
   // Writes the merged octree's bytes to `out` as they arrive; returns the info message.
   absl::StatusOr<v1::RegionInfo> QueryRegion(const v1::QueryRegionRequest& request,
                                              std::ostream& out);
+
+  // The region's 2D grid with the layers the request asks for, checked row by row; DATA_LOSS
+  // when the stream is out of order or incomplete.
+  absl::StatusOr<GridMap> QueryGrid2D(const v1::QueryGrid2DRequest& request);
 
   absl::StatusOr<v1::GetGraphResponse> GetGraph();
   absl::StatusOr<v1::Job> GetJob(uint64_t job_id);

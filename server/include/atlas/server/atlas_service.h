@@ -48,6 +48,8 @@ class AtlasServiceImpl final
                          grpc::ServerWriter<v1::GetSubmapResponse>* writer) override;
   grpc::Status QueryRegion(grpc::ServerContext* context, const v1::QueryRegionRequest* request,
                            grpc::ServerWriter<v1::QueryRegionResponse>* writer) override;
+  grpc::Status QueryGrid2D(grpc::ServerContext* context, const v1::QueryGrid2DRequest* request,
+                           grpc::ServerWriter<v1::QueryGrid2DResponse>* writer) override;
   grpc::Status GetGraph(grpc::ServerContext* context, const v1::GetGraphRequest* request,
                         v1::GetGraphResponse* response) override;
   grpc::Status GetJob(grpc::ServerContext* context, const v1::GetJobRequest* request,

@@ -52,7 +52,8 @@ struct ServerConfig {
   // A region query estimated (from the stored bounding boxes) to build more voxels or a larger
   // reply than these is refused with RESOURCE_EXHAUSTED before any work.
   uint64_t region_max_voxels = 40'000'000;         // voxels at the region resolution
-  uint64_t region_max_reply_bytes = 256ull << 20;  // encoded region octree, bytes
+  uint64_t region_max_reply_bytes = 256ull << 20;  // encoded region octree or grid, bytes
+  uint64_t region_max_grid_cells = 25'000'000;     // cells of one 2D grid query
   uint64_t max_concurrent_uploads = 64;  // upload streams open at once (beyond: RESOURCE_EXHAUSTED)
   uint64_t max_watchers = 256;     // WatchJobs streams open at once (beyond: RESOURCE_EXHAUSTED)
   std::string log_level = "info";  // trace, debug, info, warn, error, critical, off

@@ -94,6 +94,9 @@ class Coordinator {
   // Shutdown began.
   absl::StatusOr<RegionResult> QueryRegion(const RegionQuery& query,
                                            const alignment::StopCheck& stop = {});
+  // The same for a 2D grid of the region.
+  absl::StatusOr<GridResult> QueryGrid(const GridQuery& query,
+                                       const alignment::StopCheck& stop = {});
   absl::StatusOr<storage::JobRecord> GetJob(uint64_t job_id);
   absl::StatusOr<std::vector<storage::JobRecord>> ListJobs(bool active_only);
 
@@ -148,6 +151,8 @@ class Coordinator {
   bool stopping() const { return stopping_; }
 
  private:
+  // The caller's stop check (optional) joined with the stopping flag, for region builds.
+  alignment::StopCheck RegionStop(const alignment::StopCheck& stop) const;
   void Enqueue(uint64_t job_id, bool reserved);
   // Publishes the graph after a write; the caller holds the connection. A failure is logged and
   // leaves the view stale, so the next read rebuilds it.

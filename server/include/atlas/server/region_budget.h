@@ -17,7 +17,8 @@ namespace atlas::server {
 
 struct RegionLimits {
   uint64_t max_voxels = 40'000'000;         // voxels at the region resolution, over all parts
-  uint64_t max_reply_bytes = 256ull << 20;  // encoded region octree, bytes
+  uint64_t max_reply_bytes = 256ull << 20;  // encoded region octree or grid reply, bytes
+  uint64_t max_grid_cells = 25'000'000;     // cells of one 2D grid
 };
 
 struct RegionEstimate {
@@ -36,5 +37,18 @@ double EncodedBytesOfDenseTree(double voxels, storage::OctreeFileFormat format);
 // is above a cap; `resolution` (metres) is quoted in the message.
 absl::Status CheckRegionLimits(const RegionEstimate& estimate, const RegionLimits& limits,
                                double resolution);
+
+struct GridEstimate {
+  double voxels = 0.0;       // voxels the merged tree (or the per-submap trees) can hold
+  double cells = 0.0;        // grid cells
+  double reply_bytes = 0.0;  // the grid's layers on the wire
+};
+
+// Reply bytes of a grid of `cells`: 1 byte per cell, 4 more with heights, 4 more with sources.
+double GridReplyBytes(double cells, bool with_heights, bool with_sources);
+
+// As CheckRegionLimits, for a grid query (voxels, then cells, then reply bytes).
+absl::Status CheckGridLimits(const GridEstimate& estimate, const RegionLimits& limits,
+                             double resolution);
 
 }  // namespace atlas::server
