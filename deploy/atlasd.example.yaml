@@ -17,6 +17,9 @@ cores: 0
 queue_capacity: 256
 # Largest accepted octree upload, bytes (512 MiB).
 max_upload_bytes: 536870912
+# Octree bytes the atlas may store, every version of every submap counted; an upload that would
+# pass it gets RESOURCE_EXHAUSTED and stores nothing. 0 = no cap.
+max_total_bytes: 0
 # Decoded-octree cache for region queries, bytes (1 GiB); 0 disables the cache.
 cache_bytes: 1073741824
 # A region query is estimated before any work from the stored bounding boxes of the submaps it

@@ -65,6 +65,7 @@ absl::StatusOr<std::unique_ptr<AtlasServer>> AtlasServer::Start(
   params.workers = EffectiveWorkers(config);
   params.queue_capacity = config.queue_capacity;
   params.max_upload_bytes = config.max_upload_bytes;
+  params.max_total_bytes = config.max_total_bytes;
   params.cache_bytes = config.cache_bytes;
   params.region_threads = EffectiveCores(config);
   params.region_limits.max_voxels = config.region_max_voxels;

@@ -48,6 +48,23 @@ absl::Status CheckReferenceStored(storage::AtlasDb& db, const storage::SubmapRec
   return reference.status();
 }
 
+// RESOURCE_EXHAUSTED when storing `upload_bytes` more would take the stored octree bytes (every
+// version) over `max_total_bytes` (0 = no cap). Asked under the lock of the insert, so that two
+// uploads cannot both fit into the same room.
+absl::Status CheckStoredTotal(storage::AtlasDb& db, uint64_t upload_bytes,
+                              uint64_t max_total_bytes) {
+  if (max_total_bytes == 0) return absl::OkStatus();
+  auto stored = db.StoredBlobBytes();
+  if (!stored.ok()) return stored.status();
+  if (upload_bytes <= max_total_bytes && *stored <= max_total_bytes - upload_bytes) {
+    return absl::OkStatus();
+  }
+  return absl::ResourceExhaustedError(
+      absl::StrCat("stored octrees total ", *stored, " bytes; an upload of ", upload_bytes,
+                   " bytes would exceed max_total_bytes (", max_total_bytes,
+                   "); delete submaps or raise the cap"));
+}
+
 }  // namespace
 
 Coordinator::Coordinator(const Params& params, std::unique_ptr<storage::AtlasDb> db,
@@ -155,6 +172,9 @@ absl::StatusOr<storage::AtlasDb::Inserted> Coordinator::Upload(storage::SubmapRe
   auto inserted = db_.With([&](storage::AtlasDb& db) -> absl::StatusOr<storage::AtlasDb::Inserted> {
     if (auto stopped = stop ? stop() : absl::OkStatus(); !stopped.ok()) return stopped;
     if (auto stored = CheckReferenceStored(db, submap); !stored.ok()) return stored;
+    if (auto room = CheckStoredTotal(db, bytes.size(), params_.max_total_bytes); !room.ok()) {
+      return room;
+    }
     auto stored = db.InsertSubmapVersion(submap, bytes, true);
     if (stored.ok()) RefreshView(db);
     return stored;

@@ -90,6 +90,8 @@ absl::StatusOr<std::string> AtlasDb::GetSubmapBlob(std::string_view submap_id, u
   return internal::SelectSubmapBlob(impl_->db(), submap_id, version);
 }
 
+absl::StatusOr<uint64_t> AtlasDb::StoredBlobBytes() { return internal::SumBlobBytes(impl_->db()); }
+
 absl::StatusOr<std::vector<SubmapRecord>> AtlasDb::ListLatestSubmaps(std::string_view robot_id) {
   return internal::SelectLatestSubmaps(impl_->db(), robot_id);
 }

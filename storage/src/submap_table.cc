@@ -193,6 +193,17 @@ absl::Status InsertBlobRow(sqlite3* db, std::string_view submap_id, uint32_t ver
   return insert.Run();
 }
 
+absl::StatusOr<uint64_t> SumBlobBytes(sqlite3* db) {
+  // length() of a BLOB reads the record header only, not the blob's pages.
+  ATLAS_STORAGE_ASSIGN_OR_RETURN(
+      Statement query,
+      Statement::Prepare(db, "SELECT COALESCE(SUM(length(blob)), 0) FROM submap_blobs",
+                         "sum the stored blob bytes"));
+  ATLAS_STORAGE_ASSIGN_OR_RETURN(const bool row, query.Step());
+  if (!row) return absl::InternalError("storage: sum the stored blob bytes: no answer");
+  return static_cast<uint64_t>(query.ColumnInt64(0));
+}
+
 // The columns ReadSubmapRow() reads, in its order.
 constexpr const char* kSelectSubmapColumns =
     "SELECT submap_id, version, robot_id, format, resolution, node_count, byte_size, "

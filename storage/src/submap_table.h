@@ -40,6 +40,9 @@ absl::Status InsertSubmapRow(sqlite3* db, const SubmapRecord& submap);
 absl::Status InsertBlobRow(sqlite3* db, std::string_view submap_id, uint32_t version,
                            std::string_view blob);
 
+// Bytes of every stored blob, older versions included.
+absl::StatusOr<uint64_t> SumBlobBytes(sqlite3* db);
+
 // version 0 = latest. NOT_FOUND naming the id (and the version when one was asked for).
 absl::StatusOr<SubmapRecord> SelectSubmap(sqlite3* db, std::string_view submap_id,
                                           uint32_t version);

@@ -18,6 +18,7 @@ TEST(ConfigTest, ValidYamlOverridesDefaults) {
       "cores: 3\n"
       "queue_capacity: 17\n"
       "max_upload_bytes: 1000\n"
+      "max_total_bytes: 25000\n"
       "cache_bytes: 0\n"
       "region_max_voxels: 1234\n"
       "region_max_reply_bytes: 5678\n"
@@ -32,6 +33,7 @@ TEST(ConfigTest, ValidYamlOverridesDefaults) {
   EXPECT_EQ(config->workers, 3);
   EXPECT_EQ(config->queue_capacity, 17);
   EXPECT_EQ(config->max_upload_bytes, 1000u);
+  EXPECT_EQ(config->max_total_bytes, 25000u);
   EXPECT_EQ(config->cache_bytes, 0u);
   EXPECT_EQ(config->region_max_voxels, 1234u);
   EXPECT_EQ(config->region_max_reply_bytes, 5678u);
@@ -47,6 +49,7 @@ TEST(ConfigTest, DefaultsAreValid) {
   EXPECT_EQ(defaults.listen, "127.0.0.1:50051");
   EXPECT_EQ(defaults.db, "./var/atlas.db");
   EXPECT_EQ(defaults.max_upload_bytes, 512ull << 20);
+  EXPECT_EQ(defaults.max_total_bytes, 0u);  // no cap
   EXPECT_EQ(defaults.cache_bytes, 1ull << 30);
   EXPECT_TRUE(ValidateConfig(defaults).ok());
   EXPECT_GE(EffectiveWorkers(defaults), 1);
@@ -70,8 +73,8 @@ TEST(ConfigTest, UnknownKeyIsRefusedByName) {
 TEST(ConfigTest, IllTypedValueIsRefusedByName) {
   for (const std::string& yaml :
        {std::string("workers: many\n"), std::string("cache_bytes: -1\n"),
-        std::string("max_upload_bytes: [1, 2]\n"), std::string("shutdown_grace_seconds: soon\n"),
-        std::string("listen: {a: b}\n")}) {
+        std::string("max_total_bytes: -5\n"), std::string("max_upload_bytes: [1, 2]\n"),
+        std::string("shutdown_grace_seconds: soon\n"), std::string("listen: {a: b}\n")}) {
     auto config = ParseConfigYaml(yaml, ServerConfig{});
     ASSERT_FALSE(config.ok()) << yaml;
     const std::string key = yaml.substr(0, yaml.find(':'));

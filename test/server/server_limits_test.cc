@@ -134,6 +134,40 @@ TEST_F(LimitsTest, CancelledUploadStoresNothing) {
   EXPECT_EQ(List().size(), 1u);
 }
 
+TEST_F(LimitsTest, UploadBeyondTheStoredTotalIsRefusedAndStoresNothing) {
+  const uint64_t size = octree_.size();
+  config_.max_total_bytes = 2 * size + size / 2;
+  StartServer();
+  ASSERT_TRUE(UploadAs(Header("robot", "a")).ok());
+  // An older version stays stored, so it counts.
+  ASSERT_TRUE(UploadAs(Header("robot", "a")).ok());
+  grpc::Status status = UploadAs(Header("robot", "b"));
+  EXPECT_EQ(status.error_code(), grpc::StatusCode::RESOURCE_EXHAUSTED);
+  const std::string& message = status.error_message();
+  EXPECT_NE(message.find("total " + std::to_string(2 * size) + " bytes"), std::string::npos)
+      << message;
+  EXPECT_NE(message.find("upload of " + std::to_string(size) + " bytes"), std::string::npos)
+      << message;
+  EXPECT_NE(message.find("max_total_bytes (" + std::to_string(config_.max_total_bytes) + ")"),
+            std::string::npos)
+      << message;
+  // A new version of a stored submap needs room too.
+  EXPECT_EQ(UploadAs(Header("robot", "a")).error_code(), grpc::StatusCode::RESOURCE_EXHAUSTED);
+  const auto stored = List();
+  ASSERT_EQ(stored.size(), 1u);
+  EXPECT_EQ(stored[0].submap_id(), "a");
+  EXPECT_EQ(stored[0].version(), 2u);
+  EXPECT_EQ(FetchSubmap(*stub_, "b", nullptr).status.error_code(), grpc::StatusCode::NOT_FOUND);
+
+  // Deleting makes room again.
+  grpc::ClientContext context;
+  v1::DeleteSubmapRequest request;
+  request.set_submap_id("a");
+  v1::DeleteSubmapResponse deleted;
+  ASSERT_TRUE(stub_->DeleteSubmap(&context, request, &deleted).ok());
+  EXPECT_TRUE(UploadAs(Header("robot", "b")).ok());
+}
+
 TEST_F(LimitsTest, DeleteRacingARelativeUploadEitherRefusesOrPrecedesIt) {
   StartServer();
   int refused = 0, stored = 0;

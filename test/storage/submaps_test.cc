@@ -114,6 +114,20 @@ TEST_P(SubmapsTest, BlobsRoundTripByteIdentical) {
   EXPECT_EQ(record.byte_size, big.size());
 }
 
+TEST_P(SubmapsTest, StoredBlobBytesCountEveryVersionUntilDeleted) {
+  ASSERT_OK_AND_ASSIGN(const uint64_t empty, db().StoredBlobBytes());
+  EXPECT_EQ(empty, 0u);
+  const std::string big = PatternedBytes(2 * 1024 * 1024 + 3, 1);  // beyond one page
+  ASSERT_STATUS_OK(db().InsertSubmapVersion(MakeSubmap("a", "r1"), big, false).status());
+  ASSERT_STATUS_OK(db().InsertSubmapVersion(MakeSubmap("a", "r1"), "12345", false).status());
+  ASSERT_STATUS_OK(db().InsertSubmapVersion(MakeSubmap("b", "r2"), "xyz", false).status());
+  ASSERT_OK_AND_ASSIGN(const uint64_t all, db().StoredBlobBytes());
+  EXPECT_EQ(all, big.size() + 5 + 3);
+  ASSERT_STATUS_OK(db().DeleteSubmap("a").status());
+  ASSERT_OK_AND_ASSIGN(const uint64_t after_delete, db().StoredBlobBytes());
+  EXPECT_EQ(after_delete, 3u);
+}
+
 TEST_P(SubmapsTest, EmptyBlobRoundTrips) {
   ASSERT_OK_AND_ASSIGN(const AtlasDb::Inserted inserted,
                        db().InsertSubmapVersion(MakeSubmap("a", "r1"), "", false));

@@ -49,6 +49,9 @@ struct ServerConfig {
   int queue_capacity = 256;  // jobs queued or running at once (beyond: RESOURCE_EXHAUSTED)
   uint64_t max_upload_bytes = 512ull << 20;  // largest accepted octree upload, bytes
   uint64_t cache_bytes = 1ull << 30;         // decoded-octree cache capacity, bytes; 0 = no cache
+  // Stored octree bytes (every version of every submap) after an upload, at most; beyond it the
+  // upload is refused with RESOURCE_EXHAUSTED. 0 = no cap.
+  uint64_t max_total_bytes = 0;
   // A region query estimated (from the stored bounding boxes) to build more voxels or a larger
   // reply than these is refused with RESOURCE_EXHAUSTED before any work.
   uint64_t region_max_voxels = 40'000'000;         // voxels at the region resolution

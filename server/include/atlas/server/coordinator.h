@@ -47,6 +47,7 @@ class Coordinator {
     int workers = 1;                               // worker threads
     int queue_capacity = 256;                      // jobs queued or running at once
     uint64_t max_upload_bytes = 512ull << 20;      // largest octree upload, bytes
+    uint64_t max_total_bytes = 0;                  // stored octree bytes (all versions); 0 = no cap
     uint64_t cache_bytes = 1ull << 30;             // decoded-octree cache, bytes
     int region_threads = 1;                        // threads fusing the parts of one region query
     uint64_t prepared_cache_bytes = 512ull << 20;  // prepared-map cache, bytes
@@ -73,8 +74,9 @@ class Coordinator {
   // `submap`: ids, format and hint filled; the rest is computed here. Errors: INVALID_ARGUMENT
   // (empty ids or ids with control characters, not an octree, truncated, no known voxels, self
   // reference), NOT_FOUND (relative reference not stored when the upload is inserted),
-  // RESOURCE_EXHAUSTED (too large, job queue full), UNAVAILABLE (stopping), or the status of
-  // `stop` (asked just before the insert: a caller that went away stores nothing).
+  // RESOURCE_EXHAUSTED (too large, the stored total would pass max_total_bytes, job queue full),
+  // UNAVAILABLE (stopping), or the status of `stop` (asked just before the insert: a caller that
+  // went away stores nothing).
   absl::StatusOr<storage::AtlasDb::Inserted> Upload(storage::SubmapRecord submap, std::string bytes,
                                                     const alignment::StopCheck& stop = {});
   // RESOURCE_EXHAUSTED when an upload of `bytes` is above max_upload_bytes.

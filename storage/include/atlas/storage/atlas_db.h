@@ -59,6 +59,8 @@ class AtlasDb {
   // Latest version when version == 0. NOT_FOUND for an unknown id or version.
   absl::StatusOr<SubmapRecord> GetSubmap(std::string_view submap_id, uint32_t version = 0);
   absl::StatusOr<std::string> GetSubmapBlob(std::string_view submap_id, uint32_t version = 0);
+  // Bytes of every stored octree blob: all versions of every submap, as stored.
+  absl::StatusOr<uint64_t> StoredBlobBytes();
   // Latest version of every submap (optionally of one robot), ordered by first upload time.
   absl::StatusOr<std::vector<SubmapRecord>> ListLatestSubmaps(std::string_view robot_id = {});
 
