@@ -133,8 +133,12 @@ void AtlasServer::Shutdown() {
   if (server_) {
     if (auto* health = server_->GetHealthCheckService()) health->SetServingStatus(false);
   }
-  // Wake WatchJobs streams first so the RPC shutdown below does not wait for them.
-  if (coordinator_) coordinator_->events().Close();
+  // Wake WatchJobs streams and end backups first so the RPC shutdown below does not wait for
+  // them.
+  if (coordinator_) {
+    coordinator_->events().Close();
+    coordinator_->StopBackups();
+  }
   // One grace for both: what the RPCs leave of it goes to the running jobs.
   const auto deadline = std::chrono::steady_clock::now() + grace;
   if (server_) server_->Shutdown(std::chrono::system_clock::now() + grace);

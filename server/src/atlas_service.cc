@@ -430,10 +430,10 @@ grpc::Status AtlasServiceImpl::Backup(grpc::ServerContext* context,
   message.mutable_info()->set_byte_size(copy->report.bytes);
   message.mutable_info()->set_schema_version(static_cast<uint32_t>(copy->schema_version));
   if (!writer->Write(message)) return ClientGone();
-  // A shutdown ends the stream too (gRPC cancels the call once the grace is over, then the
-  // coordinator stops): the copy is dropped rather than holding the server up.
+  // A shutdown (StopBackups, at once), a cancellation or the deadline ends the stream at its next
+  // chunk: the copy is dropped rather than holding the server up.
   const alignment::StopCheck stop = [this, &call_stop]() -> absl::Status {
-    if (coordinator_.stopping()) return absl::UnavailableError("atlasd is shutting down");
+    if (coordinator_.backups_stopped()) return absl::UnavailableError("atlasd is shutting down");
     return call_stop();
   };
   return StreamFileChunks(copy->file->path(), stop, writer);

@@ -6,17 +6,28 @@
 #include "atlas/server/coordinator.h"
 
 namespace atlas::server {
+namespace {
+
+bool HasDatabaseFile(const std::string& db_path) {
+  return !db_path.empty() && db_path != ":memory:";
+}
+
+absl::Status Cancelled(const absl::Status& why, const char* when) {
+  return absl::Status(why.code(), absl::StrCat("backup cancelled ", when, ": ", why.message()));
+}
+
+}  // namespace
 
 absl::StatusOr<Coordinator::BackupCopy> Coordinator::Backup(const alignment::StopCheck& stop) {
   const auto check_stop = [&]() -> absl::Status {
-    if (stopping_) return absl::UnavailableError("atlasd is shutting down");
+    if (backups_stopped()) return absl::UnavailableError("atlasd is shutting down");
     return stop ? stop() : absl::OkStatus();
   };
-  if (params_.db_path.empty() || params_.db_path == ":memory:") {
+  if (!HasDatabaseFile(params_.db_path)) {
     return absl::FailedPreconditionError(
         "backup needs a database file; this atlas is held in memory");
   }
-  if (auto status = check_stop(); !status.ok()) return status;
+  if (auto status = check_stop(); !status.ok()) return Cancelled(status, "before it began");
   // The copy's own connection reads in WAL snapshots beside the shared connection's writes; a
   // write between two page steps restarts the copy, and after a few restarts storage copies
   // the rest from one snapshot, which blocks no writer.
@@ -29,9 +40,10 @@ absl::StatusOr<Coordinator::BackupCopy> Coordinator::Backup(const alignment::Sto
   BackupCopy copy;
   copy.file = std::make_unique<TempFile>(
       absl::StrCat(params_.db_path, ".backup-", backups_made_.fetch_add(1) + 1));
-  auto report = (*source)->Backup(copy.file->path());
+  // Asked between the copy's steps: a cancelled call, its deadline or a shutdown end it there.
+  auto report = (*source)->Backup(copy.file->path(), storage::AtlasDb::BackupParams{}, check_stop);
   if (!report.ok()) return report.status();
-  if (auto status = check_stop(); !status.ok()) return status;
+  if (auto status = check_stop(); !status.ok()) return Cancelled(status, "after the copy");
   copy.report = *report;
   copy.schema_version = (*source)->SchemaVersion();
   logger_->info("event=backup_made path={} bytes={} pages={} restarts={}", copy.file->path(),

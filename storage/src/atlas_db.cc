@@ -146,8 +146,9 @@ absl::StatusOr<AtlasDb::BackupReport> AtlasDb::Backup(const std::string& dest_pa
 }
 
 absl::StatusOr<AtlasDb::BackupReport> AtlasDb::Backup(const std::string& dest_path,
-                                                      const BackupParams& params) {
-  return internal::BackupDatabase(impl_->db(), dest_path, params);
+                                                      const BackupParams& params,
+                                                      const BackupStop& stop) {
+  return internal::BackupDatabase(impl_->db(), dest_path, params, stop);
 }
 
 absl::StatusOr<AtlasDb::Counts> AtlasDb::CountAll() {

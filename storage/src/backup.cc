@@ -5,6 +5,7 @@
 #include <unistd.h>
 
 #include <filesystem>
+#include <memory>
 #include <system_error>
 #include <utility>
 
@@ -80,52 +81,129 @@ absl::StatusOr<std::string> PragmaText(sqlite3* db, const char* sql, const std::
   return row ? pragma.ColumnText(0) : std::string();
 }
 
-// Runs the page copy to completion; returns how many times other connections' writes
-// restarted it.
+// A read transaction held on the source: every later copy step reads this one snapshot, so
+// other connections' writes no longer restart the copy, and in WAL mode none of them waits for
+// it. Ended (ROLLBACK: nothing was written) when destroyed.
+class ReadSnapshot {
+ public:
+  // Null when the connection is inside a transaction already (that one holds the snapshot).
+  static absl::StatusOr<std::unique_ptr<ReadSnapshot>> Begin(sqlite3* db) {
+    if (sqlite3_get_autocommit(db) == 0) return nullptr;
+    ATLAS_STORAGE_ASSIGN_OR_RETURN(Statement begin,
+                                   Statement::Prepare(db, "BEGIN", "backup: begin read snapshot"));
+    ATLAS_STORAGE_RETURN_IF_ERROR(begin.Run());
+    std::unique_ptr<ReadSnapshot> snapshot(new ReadSnapshot(db));
+    // BEGIN is deferred: the first read is what takes the snapshot.
+    ATLAS_STORAGE_ASSIGN_OR_RETURN(
+        Statement read,
+        Statement::Prepare(db, "SELECT count(*) FROM sqlite_master", "backup: take read snapshot"));
+    ATLAS_STORAGE_RETURN_IF_ERROR(read.Step().status());
+    return snapshot;
+  }
+  ~ReadSnapshot() {
+    absl::StatusOr<Statement> rollback =
+        Statement::Prepare(db_, "ROLLBACK", "backup: end read snapshot");
+    if (rollback.ok()) rollback->Run().IgnoreError();  // a failed read-only end loses nothing
+  }
+  ReadSnapshot(const ReadSnapshot&) = delete;
+  ReadSnapshot& operator=(const ReadSnapshot&) = delete;
+
+ private:
+  explicit ReadSnapshot(sqlite3* db) : db_(db) {}
+  sqlite3* db_;
+};
+
+// One run of the page copy: the steps, their retries, restarts and the reason it ended early.
+class PageCopy {
+ public:
+  PageCopy(sqlite3* source, sqlite3_backup* backup, const AtlasDb::BackupParams& params)
+      : source_(source), backup_(backup), params_(params) {}
+
+  // Copies until SQLite's step says done or fails (`rc()` says which), or until `stop` answers
+  // an error (`cancelled()`), which is returned, as is a failure to take the snapshot.
+  absl::Status Run(const AtlasDb::BackupStop& stop) {
+    while (true) {
+      if (absl::Status stopped = stop ? stop() : absl::OkStatus(); !stopped.ok()) {
+        cancelled_ = true;
+        return stopped;
+      }
+      rc_ = sqlite3_backup_step(backup_, params_.pages_per_step);
+      if (rc_ == SQLITE_DONE) return absl::OkStatus();
+      if (rc_ == SQLITE_BUSY || rc_ == SQLITE_LOCKED) {
+        if (++busy_retries_ > params_.max_busy_retries) return absl::OkStatus();
+        sqlite3_sleep(params_.pause_ms);
+        continue;
+      }
+      if (rc_ != SQLITE_OK) return absl::OkStatus();
+      ATLAS_STORAGE_RETURN_IF_ERROR(NoteRestarts());
+      sqlite3_sleep(params_.pause_ms);
+    }
+  }
+  int rc() const { return rc_; }
+  bool cancelled() const { return cancelled_; }
+  int busy_retries() const { return busy_retries_; }
+  AtlasDb::BackupReport& report() { return report_; }
+  // Ends the snapshot (if one was taken) once the copy is finished.
+  void EndSnapshot() { snapshot_.reset(); }
+
+ private:
+  // Another connection's write makes the next step start over from the first page, so more
+  // pages remain than after the step before.
+  absl::Status NoteRestarts() {
+    const int remaining = sqlite3_backup_remaining(backup_);
+    if (last_remaining_ >= 0 && remaining > last_remaining_) ++report_.restarts;
+    last_remaining_ = remaining;
+    if (report_.restarts <= params_.max_restarts || report_.finished_from_one_snapshot) {
+      return absl::OkStatus();
+    }
+    ATLAS_STORAGE_ASSIGN_OR_RETURN(snapshot_, ReadSnapshot::Begin(source_));
+    report_.finished_from_one_snapshot = true;
+    return absl::OkStatus();
+  }
+
+  sqlite3* source_;
+  sqlite3_backup* backup_;
+  const AtlasDb::BackupParams& params_;
+  std::unique_ptr<ReadSnapshot> snapshot_;
+  AtlasDb::BackupReport report_;
+  int last_remaining_ = -1;
+  int busy_retries_ = 0;
+  int rc_ = SQLITE_OK;
+  bool cancelled_ = false;
+};
+
+// Runs the page copy to completion, or until `stop` answers an error.
 absl::StatusOr<AtlasDb::BackupReport> CopyPages(sqlite3* source, sqlite3* dest,
                                                 const std::string& dest_path,
-                                                const AtlasDb::BackupParams& params) {
+                                                const AtlasDb::BackupParams& params,
+                                                const AtlasDb::BackupStop& stop) {
   sqlite3_backup* backup = sqlite3_backup_init(dest, "main", source, "main");
   if (backup == nullptr) {
     return SqliteError(dest, sqlite3_errcode(dest), Cat("backup: start copy to '", dest_path, "'"));
   }
-  AtlasDb::BackupReport report;
-  int pages_per_step = params.pages_per_step;
-  int last_remaining = -1;
-  int busy_retries = 0;
-  int rc = SQLITE_OK;
-  while (true) {
-    rc = sqlite3_backup_step(backup, pages_per_step);
-    if (rc == SQLITE_DONE) break;
-    if (rc == SQLITE_BUSY || rc == SQLITE_LOCKED) {
-      if (++busy_retries > params.max_busy_retries) break;
-      sqlite3_sleep(params.pause_ms);
-      continue;
-    }
-    if (rc != SQLITE_OK) break;
-    // Another connection's write makes the next step start over from the first page, so more
-    // pages remain than after the step before.
-    const int remaining = sqlite3_backup_remaining(backup);
-    if (last_remaining >= 0 && remaining > last_remaining) ++report.restarts;
-    last_remaining = remaining;
-    if (report.restarts > params.max_restarts) {
-      pages_per_step = -1;  // the rest from one read snapshot; WAL writers go on beside it
-      report.finished_in_one_step = true;
-    }
-    sqlite3_sleep(params.pause_ms);
-  }
-  report.pages = static_cast<uint64_t>(sqlite3_backup_pagecount(backup));
+  PageCopy copy(source, backup, params);
+  const absl::Status ended = copy.Run(stop);
+  const int total = sqlite3_backup_pagecount(backup);
+  const int copied = total - sqlite3_backup_remaining(backup);
+  copy.report().pages = static_cast<uint64_t>(total);
   // finish releases the locks and reports the first error of the copy, if any.
   const int finish_rc = sqlite3_backup_finish(backup);
-  if (rc != SQLITE_DONE) {
+  copy.EndSnapshot();
+  if (!ended.ok() && !copy.cancelled()) return ended;
+  if (!ended.ok()) {
+    return absl::Status(ended.code(),
+                        Cat("storage: backup: cancelled after copying ", copied, " of ", total,
+                            " pages to '", dest_path, "': ", ended.message()));
+  }
+  if (copy.rc() != SQLITE_DONE) {
     return SqliteError(
-        dest, rc == SQLITE_OK ? finish_rc : rc,
-        Cat("backup: copy pages to '", dest_path, "' (", busy_retries, " busy retries)"));
+        dest, copy.rc() == SQLITE_OK ? finish_rc : copy.rc(),
+        Cat("backup: copy pages to '", dest_path, "' (", copy.busy_retries(), " busy retries)"));
   }
   if (finish_rc != SQLITE_OK) {
     return SqliteError(dest, finish_rc, Cat("backup: finish copy to '", dest_path, "'"));
   }
-  return report;
+  return copy.report();
 }
 
 // The copy is checked and made a single self-contained file (rollback journal mode; AtlasDb
@@ -165,7 +243,8 @@ absl::Status SyncDirectory(const fs::path& dir) {
 }  // namespace
 
 absl::StatusOr<AtlasDb::BackupReport> BackupDatabase(sqlite3* source, const std::string& dest_path,
-                                                     const AtlasDb::BackupParams& params) {
+                                                     const AtlasDb::BackupParams& params,
+                                                     const AtlasDb::BackupStop& stop) {
   if (dest_path.empty())
     return absl::InvalidArgumentError("storage: backup: empty destination path");
   if (params.pages_per_step <= 0 && params.pages_per_step != -1) {
@@ -187,7 +266,8 @@ absl::StatusOr<AtlasDb::BackupReport> BackupDatabase(sqlite3* source, const std:
     Connection::Params dest_params;
     dest_params.path = tmp_path;
     ATLAS_STORAGE_ASSIGN_OR_RETURN(std::unique_ptr<Connection> dest, Connection::Open(dest_params));
-    ATLAS_STORAGE_ASSIGN_OR_RETURN(report, CopyPages(source, dest->handle(), tmp_path, params));
+    ATLAS_STORAGE_ASSIGN_OR_RETURN(report,
+                                   CopyPages(source, dest->handle(), tmp_path, params, stop));
     ATLAS_STORAGE_RETURN_IF_ERROR(CheckAndDetachCopy(dest->handle(), tmp_path));
   }  // closed: the copy is complete on disk (synchronous=FULL in rollback journal mode)
   // A -wal left beside an older file at dest_path would be replayed into the copy.

@@ -3,6 +3,7 @@
 // (finished or cancelled), and an atlas held in memory is refused.
 #include <gtest/gtest.h>
 
+#include <Eigen/Core>
 #include <chrono>
 #include <filesystem>
 #include <fstream>
@@ -39,6 +40,21 @@ std::vector<std::string> ServerCopiesIn(const std::string& dir) {
 
 class BackupTest : public ServerTest {
  protected:
+  // Fills the database file, before the server starts, with `count` submap rows whose blobs are
+  // `bytes` long (not octrees: a backup copies pages, it never decodes them).
+  void FillDatabase(int count, size_t bytes) {
+    auto db = storage::AtlasDb::Open(storage::AtlasDb::Params{config_.db});
+    ASSERT_TRUE(db.ok()) << db.status();
+    storage::SubmapRecord submap;
+    submap.robot_id = "filler";
+    submap.resolution = 0.05;
+    submap.bounding_box.max = Eigen::Vector3d(1.0, 1.0, 1.0);
+    for (int i = 0; i < count; ++i) {
+      submap.submap_id = "fill" + std::to_string(i);
+      const std::string blob(bytes, static_cast<char>('a' + i % 26));
+      ASSERT_TRUE((*db)->InsertSubmapVersion(submap, blob, /*queue_job=*/false).ok());
+    }
+  }
   void UploadFile(const std::string& robot, const std::string& id, const std::string& path) {
     v1::UploadSubmapResponse response;
     const grpc::Status status = Upload(*stub_, Header(robot, id), ReadFileBytes(path), &response);
@@ -89,6 +105,48 @@ TEST_F(BackupTest, ACancelledStreamLeavesNoCopyBehind) {
   // The atlas itself is untouched and can be copied again.
   const Fetched again = FetchBackup(*stub_, nullptr);
   EXPECT_TRUE(again.status.ok()) << again.status.error_message();
+}
+
+// The copy steps 256 pages (1 MiB) at a time; a stop between two steps ends it there.
+TEST_F(BackupTest, ACopyStoppedBetweenStepsEndsThereAndLeavesNothing) {
+  FillDatabase(16, 256 * 1024);  // 4 MiB: several steps
+  StartServer();
+  int asked = 0;
+  auto copy = server_->coordinator().Backup([&]() -> absl::Status {
+    // 1: before the copy; 2: before its first step; 3: before its second.
+    return ++asked < 3 ? absl::OkStatus() : absl::CancelledError("the client cancelled the call");
+  });
+  EXPECT_EQ(copy.status().code(), absl::StatusCode::kCancelled);
+  EXPECT_NE(copy.status().message().find("cancelled after copying 256 of"), std::string::npos)
+      << copy.status();
+  EXPECT_EQ(asked, 3);
+  EXPECT_TRUE(ServerCopiesIn(dir_).empty());
+  // The atlas is untouched and copies whole afterwards.
+  v1::BackupInfo info;
+  const Fetched whole = FetchBackup(*stub_, &info);
+  ASSERT_TRUE(whole.status.ok()) << whole.status.error_message();
+  EXPECT_GT(info.byte_size(), 16u * 256 * 1024);
+}
+
+TEST_F(BackupTest, StopBackupsEndsARunningCopyAndRefusesNewOnes) {
+  FillDatabase(16, 256 * 1024);
+  StartServer();
+  int asked = 0;
+  auto copy = server_->coordinator().Backup([&] {
+    // A shutdown beginning while the first step runs.
+    if (++asked == 2) server_->coordinator().StopBackups();
+    return absl::OkStatus();
+  });
+  EXPECT_EQ(copy.status().code(), absl::StatusCode::kUnavailable);
+  EXPECT_NE(copy.status().message().find("cancelled after copying 256 of"), std::string::npos)
+      << copy.status();
+  EXPECT_NE(copy.status().message().find("shutting down"), std::string::npos);
+  EXPECT_TRUE(ServerCopiesIn(dir_).empty());
+  const Fetched refused = FetchBackup(*stub_, nullptr);
+  EXPECT_EQ(refused.status.error_code(), grpc::StatusCode::UNAVAILABLE);
+  EXPECT_NE(refused.status.error_message().find("backup cancelled before it began"),
+            std::string::npos)
+      << refused.status.error_message();
 }
 
 TEST_F(BackupTest, AnAtlasInMemoryIsRefused) {

@@ -11,6 +11,7 @@
 #include <chrono>
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 #include <thread>
 
 #include "storage_test_util.h"
@@ -109,7 +110,7 @@ TEST(storage_BackupTest, CopyWhileAnotherConnectionWritesHoldsEveryCommittedRow)
   // How the copy and the writes interleaved on this run (in the test's XML output).
   RecordProperty("submaps_copied", static_cast<int>(copied));
   RecordProperty("restarts", report->restarts);
-  RecordProperty("finished_in_one_step", report->finished_in_one_step ? 1 : 0);
+  RecordProperty("finished_from_one_snapshot", report->finished_from_one_snapshot ? 1 : 0);
 
   // A second backup over the first, now that the writer is done, holds everything.
   ASSERT_OK_AND_ASSIGN(const AtlasDb::BackupReport again, db->Backup(backup_path));
@@ -209,6 +210,121 @@ TEST(storage_BackupTest, BadDestinationsAreRefusedAndTheDatabaseIsUntouched) {
   EXPECT_EQ(still.version, 1u);
   RawDb raw(path);
   EXPECT_EQ(raw.QueryText("PRAGMA integrity_check"), "ok");
+}
+
+// Files in `dir` whose names start with `prefix`.
+std::vector<std::string> FilesStartingWith(const std::string& dir, const std::string& prefix) {
+  std::vector<std::string> names;
+  for (const auto& entry : std::filesystem::directory_iterator(dir)) {
+    const std::string name = entry.path().filename().string();
+    if (name.rfind(prefix, 0) == 0) names.push_back(name);
+  }
+  std::sort(names.begin(), names.end());
+  return names;
+}
+
+TEST(storage_BackupTest, AStopAlreadyRaisedCopiesNothingAndKeepsTheOldCopy) {
+  ScopedTempDir dir;
+  const std::string path = dir.File("atlas.db");
+  const std::string backup_path = dir.File("backup.db");
+  ASSERT_OK_AND_ASSIGN(const std::unique_ptr<AtlasDb> db, OpenFile(path));
+  for (int i = 0; i < 5; ++i) WriteSubmap(*db, i);
+  ASSERT_STATUS_OK(db->Backup(backup_path).status());
+  WriteSubmap(*db, 5);
+
+  int asked = 0;
+  const absl::StatusOr<AtlasDb::BackupReport> stopped =
+      db->Backup(backup_path, AtlasDb::BackupParams{}, [&] {
+        ++asked;
+        return absl::CancelledError("the client cancelled the call");
+      });
+  EXPECT_EQ(stopped.status().code(), absl::StatusCode::kCancelled);
+  EXPECT_THAT(stopped.status().message(), HasSubstr("backup: cancelled after copying 0 of"));
+  EXPECT_THAT(stopped.status().message(), HasSubstr("the client cancelled the call"));
+  EXPECT_EQ(asked, 1);
+  EXPECT_EQ(FilesStartingWith(dir.path(), "backup.db"), std::vector<std::string>{"backup.db"});
+  EXPECT_EQ(CheckCopyIsAPrefix(backup_path, 5).submaps, 5u);  // the old copy, untouched
+}
+
+TEST(storage_BackupTest, AStopRaisedAfterTheFirstStepEndsTheCopyAndRemovesIt) {
+  ScopedTempDir dir;
+  const std::string path = dir.File("atlas.db");
+  const std::string backup_path = dir.File("backup.db");
+  ASSERT_OK_AND_ASSIGN(const std::unique_ptr<AtlasDb> db, OpenFile(path));
+  for (int i = 0; i < 40; ++i) WriteSubmap(*db, i);  // about 170 pages of 4 KiB
+
+  AtlasDb::BackupParams params;
+  params.pages_per_step = 8;
+  int asked = 0;
+  bool copy_existed = false;
+  const absl::StatusOr<AtlasDb::BackupReport> stopped =
+      db->Backup(backup_path, params, [&]() -> absl::Status {
+        copy_existed |= std::filesystem::exists(backup_path + ".tmp");
+        if (++asked == 1) return absl::OkStatus();
+        return absl::DeadlineExceededError("the call's deadline passed");
+      });
+  EXPECT_EQ(stopped.status().code(), absl::StatusCode::kDeadlineExceeded);
+  EXPECT_THAT(stopped.status().message(), HasSubstr("backup: cancelled after copying 8 of"));
+  EXPECT_EQ(asked, 2);
+  EXPECT_TRUE(copy_existed);
+  EXPECT_TRUE(FilesStartingWith(dir.path(), "backup.db").empty());
+
+  // The database goes on as before, and the next backup is whole.
+  WriteSubmap(*db, 40);
+  ASSERT_STATUS_OK(db->Backup(backup_path, params).status());
+  EXPECT_EQ(CheckCopyIsAPrefix(backup_path, 41).submaps, 41u);
+}
+
+// A write between every two steps restarts the copy each time; past max_restarts it reads one
+// snapshot, finishes, and still asks `stop` before each step.
+TEST(storage_BackupTest, WritesBetweenEveryStepEndInOneSnapshotThatCanStillBeStopped) {
+  ScopedTempDir dir;
+  const std::string path = dir.File("atlas.db");
+  const std::string backup_path = dir.File("backup.db");
+  ASSERT_OK_AND_ASSIGN(const std::unique_ptr<AtlasDb> db, OpenFile(path));
+  constexpr int kBefore = 30;
+  for (int i = 0; i < kBefore; ++i) WriteSubmap(*db, i);
+  ASSERT_OK_AND_ASSIGN(const std::unique_ptr<AtlasDb> writer, OpenFile(path));
+
+  AtlasDb::BackupParams params;
+  params.pages_per_step = 8;
+  params.max_restarts = 2;
+  int next = kBefore;
+  const auto write_each_step = [&]() -> absl::Status {
+    if (next < kBefore + 60) WriteSubmap(*writer, next++);  // bounded
+    return absl::OkStatus();
+  };
+  ASSERT_OK_AND_ASSIGN(const AtlasDb::BackupReport report,
+                       db->Backup(backup_path, params, write_each_step));
+  EXPECT_TRUE(report.finished_from_one_snapshot);
+  EXPECT_EQ(report.restarts, params.max_restarts + 1);
+  const size_t copied = CheckCopyIsAPrefix(backup_path, kBefore).submaps;
+  EXPECT_LT(copied, static_cast<size_t>(next));  // the snapshot left later writes out
+  // The writer was never blocked: every one of its writes went in.
+  ASSERT_OK_AND_ASSIGN(const AtlasDb::Counts counts, db->CountAll());
+  EXPECT_EQ(counts.submaps, static_cast<uint64_t>(next));
+
+  std::ifstream copy_file(backup_path, std::ios::binary);
+  const std::string copy_bytes((std::istreambuf_iterator<char>(copy_file)),
+                               std::istreambuf_iterator<char>());
+
+  // The same, stopped once the snapshot is held: writes before steps 1 to 5 restart the copy
+  // at steps 2, 3 and 4 (the snapshot follows step 4); it is stopped before step 7.
+  int asked = 0;
+  const absl::StatusOr<AtlasDb::BackupReport> stopped =
+      db->Backup(backup_path, params, [&]() -> absl::Status {
+        ++asked;
+        if (asked <= 5) WriteSubmap(*writer, next++);
+        return asked < 7 ? absl::OkStatus() : absl::UnavailableError("atlasd is shutting down");
+      });
+  EXPECT_EQ(asked, 7);
+  EXPECT_EQ(stopped.status().code(), absl::StatusCode::kUnavailable);
+  EXPECT_THAT(stopped.status().message(), HasSubstr("cancelled"));
+  EXPECT_EQ(FilesStartingWith(dir.path(), "backup.db"), std::vector<std::string>{"backup.db"});
+  std::ifstream kept_file(backup_path, std::ios::binary);
+  const std::string kept_bytes((std::istreambuf_iterator<char>(kept_file)),
+                               std::istreambuf_iterator<char>());
+  EXPECT_TRUE(kept_bytes == copy_bytes) << "the first copy changed";
 }
 
 TEST(storage_BackupTest, AnInMemoryDatabaseCanBeBackedUpToAFile) {

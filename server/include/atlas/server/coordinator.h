@@ -132,16 +132,23 @@ class Coordinator {
   absl::StatusOr<GraphModel::ComponentInfo> SetAnchor(const std::string& submap_id);
 
   // An online copy of the whole database in a temporary file next to it (removed when `file`
-  // goes away). The copy is made through a connection of its own, in page steps, so uploads,
-  // jobs and reads go on meanwhile through the shared one. `stop` is asked before and after the
-  // copy. Errors: FAILED_PRECONDITION for an atlas without a database file, UNAVAILABLE once
-  // Shutdown began, the status of `stop`, or the storage's error.
+  // goes away). The copy is made through a connection of its own, in page
+  // steps, so uploads, jobs and reads go on meanwhile through the shared one. `stop` is asked
+  // before the copy, between its steps and after it. Errors: FAILED_PRECONDITION for an atlas
+  // without a database file; once StopBackups() or Shutdown began UNAVAILABLE, or else the code
+  // of `stop`'s status, with a message saying the backup was cancelled (the unfinished copy is
+  // removed); or the storage's error.
   struct BackupCopy {
     std::unique_ptr<TempFile> file;
     storage::AtlasDb::BackupReport report;
     int schema_version = 0;  // the copy's PRAGMA user_version
   };
   absl::StatusOr<BackupCopy> Backup(const alignment::StopCheck& stop = {});
+  // Ends running backups (their copies, and the streams that send them) at their next step, and
+  // refuses new ones. Called first at shutdown: a backup is cheap to make again and should not
+  // hold the shutdown grace that uploads and jobs need.
+  void StopBackups() { backups_stopped_ = true; }
+  bool backups_stopped() const { return backups_stopped_ || stopping_; }
 
   JobEvents& events() { return events_; }
   OctreeCache& cache() { return cache_; }
@@ -175,6 +182,7 @@ class Coordinator {
   alignment::CancelToken cancel_;  // set once the shutdown grace is over
   std::atomic<bool> stopping_{false};
   std::atomic<uint64_t> backups_made_{0};  // numbers the backups' temporary files
+  std::atomic<bool> backups_stopped_{false};
   JobRunner runner_;
   RegionService regions_;
   WorkerPool pool_;  // last: destroyed (joined) first, while everything its tasks use lives

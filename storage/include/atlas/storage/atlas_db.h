@@ -168,18 +168,24 @@ class AtlasDb {
     int pages_per_step = 256;
     int pause_ms = 1;  // pause between steps (ms), and before retrying a step refused by a lock
     // A write by another connection restarts the copy from its first page; after this many
-    // restarts the rest is copied in one step, from one snapshot (WAL writers are not blocked).
+    // restarts the copy holds one read snapshot until it ends (WAL writers are not blocked, but
+    // the -wal file cannot be checkpointed past it meanwhile).
     int max_restarts = 8;
     int max_busy_retries = 1000;  // steps refused by a lock before giving up (UNAVAILABLE)
   };
   struct BackupReport {
-    uint64_t pages = 0;                 // pages in the copy
-    uint64_t bytes = 0;                 // size of the copy's file
-    int restarts = 0;                   // times other connections' writes restarted the copy
-    bool finished_in_one_step = false;  // max_restarts was reached
+    uint64_t pages = 0;                       // pages in the copy
+    uint64_t bytes = 0;                       // size of the copy's file
+    int restarts = 0;                         // times other connections' writes restarted the copy
+    bool finished_from_one_snapshot = false;  // max_restarts was reached
   };
+  // Asked before every copy step. A status other than OK ends the backup at once: the result
+  // has that status's code and a message saying the backup was cancelled (and after how many
+  // pages), the unfinished copy is removed and `dest_path` is left as it was.
+  using BackupStop = std::function<absl::Status()>;
   absl::StatusOr<BackupReport> Backup(const std::string& dest_path);
-  absl::StatusOr<BackupReport> Backup(const std::string& dest_path, const BackupParams& params);
+  absl::StatusOr<BackupReport> Backup(const std::string& dest_path, const BackupParams& params,
+                                      const BackupStop& stop = {});
 
   struct Counts {
     uint64_t robots = 0;
