@@ -85,6 +85,7 @@ Coordinator::Coordinator(const Params& params, std::unique_ptr<storage::AtlasDb>
 Coordinator::~Coordinator() { Shutdown(std::chrono::milliseconds(0)); }
 
 absl::Status Coordinator::Start() {
+  RemoveStaleBackupCopies();
   auto pending =
       db_.With([this](storage::AtlasDb& db) -> absl::StatusOr<std::vector<storage::JobRecord>> {
         if (auto status = view_.Refresh(db); !status.ok()) return status;

@@ -3,6 +3,7 @@
 #include <spdlog/spdlog.h>
 
 #include "absl/strings/str_cat.h"
+#include "atlas/server/backup_files.h"
 #include "atlas/server/coordinator.h"
 
 namespace atlas::server {
@@ -17,6 +18,20 @@ absl::Status Cancelled(const absl::Status& why, const char* when) {
 }
 
 }  // namespace
+
+void Coordinator::RemoveStaleBackupCopies() {
+  if (!HasDatabaseFile(params_.db_path)) return;
+  auto removed = server::RemoveStaleBackupCopies(params_.db_path);
+  if (!removed.ok()) {
+    // Serving goes on: a stale copy only takes disk space.
+    logger_->warn("event=stale_backup_copies_kept error=\"{}\"",
+                  std::string(removed.status().message()));
+    return;
+  }
+  for (const std::string& path : *removed) {
+    logger_->info("event=stale_backup_copy_removed path={}", path);
+  }
+}
 
 absl::StatusOr<Coordinator::BackupCopy> Coordinator::Backup(const alignment::StopCheck& stop) {
   const auto check_stop = [&]() -> absl::Status {
@@ -38,8 +53,8 @@ absl::StatusOr<Coordinator::BackupCopy> Coordinator::Backup(const alignment::Sto
                                      "' for the copy: ", source.status().message()));
   }
   BackupCopy copy;
-  copy.file = std::make_unique<TempFile>(
-      absl::StrCat(params_.db_path, ".backup-", backups_made_.fetch_add(1) + 1));
+  copy.file =
+      std::make_unique<TempFile>(BackupCopyPath(params_.db_path, backups_made_.fetch_add(1) + 1));
   // Asked between the copy's steps: a cancelled call, its deadline or a shutdown end it there.
   auto report = (*source)->Backup(copy.file->path(), storage::AtlasDb::BackupParams{}, check_stop);
   if (!report.ok()) return report.status();

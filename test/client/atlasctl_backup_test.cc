@@ -1,11 +1,15 @@
 // `atlasctl backup PATH` against a real atlasd with auth on: an online copy taken while another
 // upload runs, restored the documented way (the copy as the database of a fresh atlasd, no -wal
 // or -shm beside it), and compared with what was stored before the copy: the same submap bytes,
-// edges and graph. A robot token is refused, and a PATH that cannot be written loses nothing.
+// edges and graph. A robot token is refused, a PATH that cannot be written loses nothing, and the
+// partial copies of killed runs are removed by the next backup to the same PATH.
 #include <gtest/gtest.h>
+#include <sys/wait.h>
+#include <unistd.h>
 
 #include <Eigen/Core>
 #include <filesystem>
+#include <fstream>
 #include <nlohmann/json.hpp>
 #include <string>
 #include <thread>
@@ -164,6 +168,31 @@ TEST_F(AtlasctlBackupTest, RobotTokensAndUnwritablePathsWriteNothing) {
   EXPECT_FALSE(fs::exists(dir_ + "/no-such-dir"));
   EXPECT_TRUE(FilesWith(dir_ + "/live", ".backup-").empty());
   EXPECT_TRUE(FilesWith(dir_, ".tmp-").empty());
+}
+
+TEST_F(AtlasctlBackupTest, PartialCopiesOfKilledRunsAreRemovedByTheNextBackup) {
+  const Daemon live(dir_ + "/live", AuthConfig({robot_, admin_}));
+  ASSERT_FALSE(live.address().empty()) << live.Errors();
+  // The id of a process that has exited and been reaped: a killed atlasctl.
+  const pid_t gone = fork();
+  ASSERT_GE(gone, 0);
+  if (gone == 0) _exit(0);
+  ASSERT_EQ(waitpid(gone, nullptr, 0), gone);
+  const std::string backup = dir_ + "/atlas.backup";
+  const std::string stale = backup + ".tmp-" + std::to_string(gone);
+  // A copy still being written by a process that runs (this test), and names not of that form.
+  const std::vector<std::string> kept = {
+      backup + ".tmp-" + std::to_string(getpid()), backup + ".tmp-x",
+      dir_ + "/other.backup.tmp-" + std::to_string(gone), dir_ + "/atlas.backup.old"};
+  for (const std::string& path : kept) std::ofstream(path) << "partial";
+  std::ofstream(stale) << "partial";
+
+  const ProcessResult made = As(admin_, live.address(), {"backup", backup});
+  ASSERT_EQ(made.exit_code, 0) << made.err;
+  EXPECT_FALSE(fs::exists(stale));
+  EXPECT_NE(made.err.find("removed stale " + stale), std::string::npos) << made.err;
+  for (const std::string& path : kept) EXPECT_TRUE(fs::exists(path)) << path;
+  EXPECT_TRUE(fs::exists(backup));
 }
 
 }  // namespace

@@ -9,7 +9,7 @@ target_include_directories(atlas_atlasd_process PUBLIC ${CMAKE_CURRENT_SOURCE_DI
 atlas_set_warnings(atlas_atlasd_process)
 
 atlas_add_test(test_integration
-  SOURCES atlasd_integration_test.cc
+  SOURCES atlasd_integration_test.cc atlasd_backup_crash_test.cc
   LIBS atlas_atlasd_process atlas_server atlas_storage atlas_alignment)
 target_compile_definitions(test_integration PRIVATE ATLASD_PATH="$<TARGET_FILE:atlasd>")
 add_dependencies(test_integration atlasd)

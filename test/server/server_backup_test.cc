@@ -149,6 +149,26 @@ TEST_F(BackupTest, StopBackupsEndsARunningCopyAndRefusesNewOnes) {
       << refused.status.error_message();
 }
 
+TEST_F(BackupTest, StaleCopiesBesideTheDatabaseAreRemovedAtStartOthersKept) {
+  std::filesystem::create_directories(dir_ + "/other");
+  const std::vector<std::string> stale = {
+      "atlas.db.backup-in-progress-3", "atlas.db.backup-in-progress-12.tmp",
+      "atlas.db.backup-in-progress-12.tmp-journal", "atlas.db.backup-in-progress-4.tmp-wal"};
+  const std::vector<std::string> kept = {
+      "atlas.db.backup-1",                  // someone's own backup
+      "atlas.db.backup-in-progress-",       // no number
+      "atlas.db.backup-in-progress-7.old",  // not a name atlasd writes
+      "atlas.db.backup-in-progress-x",
+      "other.db.backup-in-progress-3",
+      "other/atlas.db.backup-in-progress-3"};
+  for (const auto& names : {stale, kept}) {
+    for (const std::string& name : names) std::ofstream(dir_ + "/" + name) << "copy";
+  }
+  StartServer();
+  for (const std::string& name : stale) EXPECT_FALSE(std::filesystem::exists(dir_ + "/" + name));
+  for (const std::string& name : kept) EXPECT_TRUE(std::filesystem::exists(dir_ + "/" + name));
+}
+
 TEST_F(BackupTest, AnAtlasInMemoryIsRefused) {
   config_.db = ":memory:";
   StartServer();

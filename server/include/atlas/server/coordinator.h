@@ -64,7 +64,8 @@ class Coordinator {
   Coordinator(const Coordinator&) = delete;
   Coordinator& operator=(const Coordinator&) = delete;
 
-  // Publishes the stored graph and queues again the jobs a previous run left queued or running.
+  // Publishes the stored graph, queues again the jobs a previous run left queued or running,
+  // and removes the backup copies it left.
   absl::Status Start();
   // Stops taking uploads and starting jobs, lets running jobs finish within `grace`, then
   // cancels the alignments still running (their jobs are queued again for the next start) and
@@ -131,8 +132,8 @@ class Coordinator {
   // the component as published afterwards. NOT_FOUND for an unknown submap.
   absl::StatusOr<GraphModel::ComponentInfo> SetAnchor(const std::string& submap_id);
 
-  // An online copy of the whole database in a temporary file next to it (removed when `file`
-  // goes away). The copy is made through a connection of its own, in page
+  // An online copy of the whole database in a temporary file next to it (BackupCopyPath;
+  // removed when `file` goes away). The copy is made through a connection of its own, in page
   // steps, so uploads, jobs and reads go on meanwhile through the shared one. `stop` is asked
   // before the copy, between its steps and after it. Errors: FAILED_PRECONDITION for an atlas
   // without a database file; once StopBackups() or Shutdown began UNAVAILABLE, or else the code
@@ -163,6 +164,9 @@ class Coordinator {
   // The caller's stop check (optional) joined with the stopping flag, for region builds.
   alignment::StopCheck RegionStop(const alignment::StopCheck& stop) const;
   void Enqueue(uint64_t job_id, bool reserved);
+  // Removes the backup copies a killed atlasd left beside the database (logged; a failure only
+  // leaves them there).
+  void RemoveStaleBackupCopies();
   // Publishes the graph after a write; the caller holds the connection. A failure is logged and
   // leaves the view stale, so the next read rebuilds it.
   void RefreshView(storage::AtlasDb& db);
