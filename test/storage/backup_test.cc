@@ -212,6 +212,11 @@ TEST(storage_BackupTest, BadDestinationsAreRefusedAndTheDatabaseIsUntouched) {
   EXPECT_EQ(raw.QueryText("PRAGMA integrity_check"), "ok");
 }
 
+std::string FileBytes(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  return std::string(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
+}
+
 // Files in `dir` whose names start with `prefix`.
 std::vector<std::string> FilesStartingWith(const std::string& dir, const std::string& prefix) {
   std::vector<std::string> names;
@@ -304,9 +309,7 @@ TEST(storage_BackupTest, WritesBetweenEveryStepEndInOneSnapshotThatCanStillBeSto
   ASSERT_OK_AND_ASSIGN(const AtlasDb::Counts counts, db->CountAll());
   EXPECT_EQ(counts.submaps, static_cast<uint64_t>(next));
 
-  std::ifstream copy_file(backup_path, std::ios::binary);
-  const std::string copy_bytes((std::istreambuf_iterator<char>(copy_file)),
-                               std::istreambuf_iterator<char>());
+  const std::string copy_bytes = FileBytes(backup_path);
 
   // The same, stopped once the snapshot is held: writes before steps 1 to 5 restart the copy
   // at steps 2, 3 and 4 (the snapshot follows step 4); it is stopped before step 7.
@@ -321,10 +324,7 @@ TEST(storage_BackupTest, WritesBetweenEveryStepEndInOneSnapshotThatCanStillBeSto
   EXPECT_EQ(stopped.status().code(), absl::StatusCode::kUnavailable);
   EXPECT_THAT(stopped.status().message(), HasSubstr("cancelled"));
   EXPECT_EQ(FilesStartingWith(dir.path(), "backup.db"), std::vector<std::string>{"backup.db"});
-  std::ifstream kept_file(backup_path, std::ios::binary);
-  const std::string kept_bytes((std::istreambuf_iterator<char>(kept_file)),
-                               std::istreambuf_iterator<char>());
-  EXPECT_TRUE(kept_bytes == copy_bytes) << "the first copy changed";
+  EXPECT_TRUE(FileBytes(backup_path) == copy_bytes) << "the first copy changed";
 }
 
 TEST(storage_BackupTest, AnInMemoryDatabaseCanBeBackedUpToAFile) {
