@@ -3,6 +3,7 @@
 #include <algorithm>
 
 #include "atlas/server/conversions.h"
+#include "atlas/server/region_budget.h"
 
 namespace atlas::server {
 
@@ -48,7 +49,8 @@ v1::GridInfo GridInfoToProto(const GridResult& result) {
 }
 
 int RowsPerMessage(const GridResult& result, const GridQuery& query, size_t message_bytes) {
-  const size_t per_cell = 1 + (query.with_heights ? 4 : 0) + (query.with_sources ? 5 : 0);
+  const auto per_cell =
+      static_cast<size_t>(GridBytesPerCell(query.with_heights, query.with_sources));
   const size_t row_bytes = std::max<size_t>(1, result.grid.frame.width * per_cell);
   return static_cast<int>(std::max<size_t>(1, message_bytes / row_bytes));
 }

@@ -44,8 +44,12 @@ double EncodedBytesOfDenseTree(double voxels, storage::OctreeFileFormat format) 
   return kHeaderBytes + kOtBytesPerNode * (voxels + inner_nodes);
 }
 
+double GridBytesPerCell(bool with_heights, bool with_sources) {
+  return 1.0 + (with_heights ? 4.0 : 0.0) + (with_sources ? 5.0 : 0.0);
+}
+
 double GridReplyBytes(double cells, bool with_heights, bool with_sources) {
-  return kHeaderBytes + cells * (1.0 + (with_heights ? 4.0 : 0.0) + (with_sources ? 4.0 : 0.0));
+  return kHeaderBytes + cells * GridBytesPerCell(with_heights, with_sources);
 }
 
 absl::Status CheckGridLimits(const GridEstimate& estimate, const RegionLimits& limits,

@@ -1,7 +1,6 @@
 // RegionService::QueryGrid: the region's merged tree projected onto a 2D occupancy grid.
-#include <algorithm>
 #include <cmath>
-#include <set>
+#include <limits>
 
 #include "absl/strings/str_format.h"
 #include "atlas/server/conversions.h"

@@ -53,5 +53,25 @@ TEST(RegionBudgetTest, RefusalNamesTheEstimateAndTheCap) {
   EXPECT_NE(bytes.message().find("region_max_reply_bytes (500)"), std::string::npos);
 }
 
+TEST(RegionBudgetTest, GridRefusalNamesVoxelsCellsOrBytes) {
+  RegionLimits limits;
+  limits.max_voxels = 1000;
+  limits.max_grid_cells = 100;
+  limits.max_reply_bytes = 1200;
+  EXPECT_DOUBLE_EQ(GridBytesPerCell(false, false), 1.0);
+  EXPECT_DOUBLE_EQ(GridBytesPerCell(true, true), 10.0);
+  EXPECT_TRUE(CheckGridLimits({1000, 100, 1200}, limits, 0.05).ok());
+  const absl::Status voxels = CheckGridLimits({1001, 10, 10}, limits, 0.05);
+  EXPECT_NE(voxels.message().find("region_max_voxels (1000)"), std::string::npos);
+  const absl::Status cells = CheckGridLimits({10, 101, 10}, limits, 0.05);
+  EXPECT_EQ(cells.code(), absl::StatusCode::kResourceExhausted);
+  EXPECT_NE(cells.message().find("region_max_grid_cells (100)"), std::string::npos)
+      << cells.message();
+  const absl::Status bytes =
+      CheckGridLimits({10, 100, GridReplyBytes(100, true, true)}, limits, 0.05);
+  EXPECT_NE(bytes.message().find("region_max_reply_bytes (1200)"), std::string::npos)
+      << bytes.message();
+}
+
 }  // namespace
 }  // namespace atlas::server

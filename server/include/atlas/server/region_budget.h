@@ -44,7 +44,9 @@ struct GridEstimate {
   double reply_bytes = 0.0;  // the grid's layers on the wire
 };
 
-// Reply bytes of a grid of `cells`: 1 byte per cell, 4 more with heights, 4 more with sources.
+// Wire bytes of one grid cell at most: 1, 4 more with heights (float), up to 5 more with sources
+// (zigzag varint); and of a whole grid reply of `cells`.
+double GridBytesPerCell(bool with_heights, bool with_sources);
 double GridReplyBytes(double cells, bool with_heights, bool with_sources);
 
 // As CheckRegionLimits, for a grid query (voxels, then cells, then reply bytes).
