@@ -60,6 +60,18 @@ align:
   # Prepared-map cache (clouds, normals, grids per submap version), bytes (512 MiB); 0 = none.
   prepared_cache_bytes: 536870912
 
+# Pose-graph optimisation after each change of the graph, and which edges it leaves out.
+graph:
+  # An edge disagreeing with the optimised poses by more degrees is suspect ...
+  suspect_rotation_deg: 2.0
+  # ... or by more metres at the to-submap's box centre, or more voxels of its coarser map.
+  suspect_translation_m: 0.25
+  suspect_translation_voxels: 4.0
+  # Edges left out as suspect per component and optimisation, at most.
+  max_suspects: 32
+  # Solver iterations of one optimisation.
+  max_iterations: 100
+
 # Who may call what. off is allowed only on a loopback listen address (127.0.0.1, ::1,
 # localhost) and is the default there; on any other address atlasd refuses to start unless
 # auth is on and tls is set.

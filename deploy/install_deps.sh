@@ -10,7 +10,7 @@ packages=(
   libgrpc++-dev protobuf-compiler-grpc libprotobuf-dev protobuf-compiler
   libsqlite3-dev graphviz libgraphviz-dev zlib1g-dev libpng-dev
   libcli11-dev libspdlog-dev nlohmann-json3-dev libyaml-cpp-dev
-  libssl-dev openssl
+  libssl-dev openssl libceres-dev
 )
 # Benchmarks also compare against Open3D (the peer) and plot results.
 if [[ "${ATLAS_WITH_BENCH_DEPS:-0}" == "1" ]]; then

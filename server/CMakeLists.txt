@@ -7,6 +7,8 @@ find_package(CLI11 REQUIRED)
 # libcrypto for the SHA-256 of bearer tokens (gRPC links OpenSSL already).
 find_package(OpenSSL REQUIRED)
 find_package(nlohmann_json REQUIRED)
+# Ceres for the pose-graph optimisation of the atlas.
+find_package(Ceres REQUIRED)
 
 file(GLOB atlas_server_srcs CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cc)
 list(REMOVE_ITEM atlas_server_srcs ${CMAKE_CURRENT_SOURCE_DIR}/src/atlasd_main.cc)
@@ -22,7 +24,8 @@ target_include_directories(atlas_server
 target_link_libraries(atlas_server
   PUBLIC atlas_proto atlas_storage atlas_alignment absl::strings Boost::boost spdlog::spdlog
          Threads::Threads
-  PRIVATE atlas_common yaml-cpp CLI11::CLI11 OpenSSL::Crypto nlohmann_json::nlohmann_json)
+  PRIVATE atlas_common yaml-cpp CLI11::CLI11 OpenSSL::Crypto nlohmann_json::nlohmann_json
+          Ceres::ceres)
 target_compile_definitions(atlas_server PRIVATE ATLAS_VERSION="${PROJECT_VERSION}")
 atlas_set_warnings(atlas_server)
 

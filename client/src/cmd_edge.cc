@@ -1,4 +1,5 @@
-// atlasctl edge list [--submap ID] [--json] | edge reject EDGE_ID | edge pin EDGE_ID
+// atlasctl edge list [--submap ID] [--json] | edge reject EDGE_ID | edge pin EDGE_ID |
+// edge confirm EDGE_ID
 #include <Eigen/Geometry>
 #include <algorithm>
 #include <cmath>
@@ -65,7 +66,8 @@ int RunEdgeList(const GlobalOptions& globals, const EdgeListOptions& o) {
   return kExitOk;
 }
 
-// reject / pin: one call on one edge, then one line saying what it is now.
+// reject / pin / confirm: one call on one edge, then one line saying what it is now. Confirming
+// a suspect edge is pinning it: an admin's word, which the optimisation never leaves out.
 int RunEdgeChange(const GlobalOptions& globals, const std::string& verb, int64_t edge_id) {
   std::unique_ptr<AtlasClient> client = MakeClient(globals);
   absl::StatusOr<v1::GraphEdge> edge =
@@ -107,6 +109,9 @@ void AddEdgeCommand(CLI::App& app, const GlobalOptions& globals, CommandOutcome&
   AddEdgeChange(*edge, "reject", "Reject an edge: kept for inspection, never used again", globals,
                 outcome);
   AddEdgeChange(*edge, "pin", "Pin an edge: protected from re-validation", globals, outcome);
+  AddEdgeChange(*edge, "confirm",
+                "Confirm a suspect edge: pinned, so the pose-graph optimisation uses it again",
+                globals, outcome);
 }
 
 }  // namespace atlas::client

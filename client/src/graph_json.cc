@@ -34,7 +34,9 @@ nlohmann::json EdgeJson(const v1::GraphEdge& e) {
           {"pinned", e.pinned()},
           {"information", information},
           {"superseded_by", e.superseded_by()},
-          {"created_unix_ms", e.created_unix_ms()}};
+          {"created_unix_ms", e.created_unix_ms()},
+          {"suspect_rotation_deg", e.suspect_rotation_deg()},
+          {"suspect_translation_m", e.suspect_translation_m()}};
 }
 
 }  // namespace
@@ -49,6 +51,8 @@ std::string EdgeStatusName(v1::EdgeStatus status) {
       return "superseded";
     case v1::EDGE_STATUS_UNVERIFIED:
       return "unverified";
+    case v1::EDGE_STATUS_SUSPECT:
+      return "suspect";
     default:
       return "unspecified";
   }
@@ -62,7 +66,8 @@ std::string GraphToJson(const v1::GetGraphResponse& graph, int indent) {
                              {"robot", n.robot_id()},
                              {"version", n.version()},
                              {"component", n.component_id()},
-                             {"pose", MatrixJson(n.pose())}});
+                             {"pose", MatrixJson(n.pose())},
+                             {"pose_optimised", n.pose_optimised()}});
   }
   root["edges"] = nlohmann::json::array();
   for (const v1::GraphEdge& e : graph.edges()) root["edges"].push_back(EdgeJson(e));
@@ -73,8 +78,10 @@ std::string GraphToJson(const v1::GetGraphResponse& graph, int indent) {
     root["components"].push_back({{"id", c.component_id()},
                                   {"anchor", c.anchor_submap_id()},
                                   {"anchor_pinned", c.anchor_pinned()},
+                                  {"poses_optimised", c.poses_optimised()},
                                   {"submaps", submaps}});
   }
+  root["pose_version"] = graph.pose_version();
   return root.dump(indent);
 }
 

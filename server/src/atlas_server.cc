@@ -75,6 +75,7 @@ absl::StatusOr<std::unique_ptr<AtlasServer>> AtlasServer::Start(
   params.jobs.time_budget_seconds = config.align.time_budget_seconds;
   params.jobs.max_candidates = config.align.max_candidates;
   params.jobs.threads_per_alignment = config.align.threads_per_alignment;
+  params.pose_graph = config.graph;
   params.db_path = config.db;
   server->coordinator_ =
       std::make_unique<Coordinator>(params, std::move(*db), std::move(*aligner), logger);

@@ -352,7 +352,10 @@ grpc::Status AtlasServiceImpl::ListEdges(grpc::ServerContext* context,
   if (!caller.ok()) return ToGrpcStatus(caller.status());
   auto edges = coordinator_.ListEdges(request->submap_id());
   if (!edges.ok()) return ToGrpcStatus(edges.status());
-  for (const auto& edge : *edges) *response->add_edges() = EdgeToProto(edge);
+  const std::shared_ptr<const GraphModel> graph = coordinator_.view().Snapshot();
+  for (const auto& edge : *edges) {
+    *response->add_edges() = EdgeToProto(edge, graph->SuspectOf(edge.edge_id));
+  }
   return grpc::Status::OK;
 }
 

@@ -1,12 +1,19 @@
 #include "atlas/server/atlas_view.h"
 
+#include <utility>
+
 #include "atlas/storage/atlas_db.h"
 
 namespace atlas::server {
 
 AtlasView::AtlasView() : model_(std::make_shared<const GraphModel>()) {}
 
-absl::Status AtlasView::Refresh(storage::AtlasDb& db) {
+void AtlasView::SetChangeListener(std::function<void()> listener) {
+  std::lock_guard<std::mutex> lock(mutex_);
+  listener_ = std::move(listener);
+}
+
+absl::Status AtlasView::Refresh(storage::AtlasDb& db, bool notify) {
   auto fail = [this](const absl::Status& status) {
     std::lock_guard<std::mutex> lock(mutex_);
     stale_ = true;
@@ -18,12 +25,19 @@ absl::Status AtlasView::Refresh(storage::AtlasDb& db) {
   if (!edges.ok()) return fail(edges.status());
   auto pins = db.ListAnchorPins();
   if (!pins.ok()) return fail(pins.status());
+  auto pose_set = db.NewestPoseSet();
+  if (!pose_set.ok()) return fail(pose_set.status());
   auto model = std::make_shared<const GraphModel>(
-      BuildGraphModel(std::move(*submaps), std::move(*edges), *pins));
-  std::lock_guard<std::mutex> lock(mutex_);
-  model_ = std::move(model);
-  ++generation_;
-  stale_ = false;
+      BuildGraphModel(std::move(*submaps), std::move(*edges), *pins, *pose_set));
+  std::function<void()> listener;
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    model_ = std::move(model);
+    ++generation_;
+    stale_ = false;
+    if (notify) listener = listener_;
+  }
+  if (listener) listener();
   return absl::OkStatus();
 }
 

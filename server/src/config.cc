@@ -111,6 +111,21 @@ const std::vector<KeySpec>& Keys() {
       {"align.prepared_cache_bytes", "--align-prepared-cache-bytes",
        "prepared-map cache, bytes (0 = none)",
        [](ServerConfig& c) -> FieldRef { return &c.align.prepared_cache_bytes; }, 0, kNoLimit},
+      {"graph.suspect_rotation_deg", "--graph-suspect-rotation-deg",
+       "an edge disagreeing with the optimised poses by more degrees is suspect",
+       [](ServerConfig& c) -> FieldRef { return &c.graph.suspect_rotation_deg; }, 0.01, 180},
+      {"graph.suspect_translation_m", "--graph-suspect-translation-m",
+       "... or by more metres (at least graph.suspect_translation_voxels voxels)",
+       [](ServerConfig& c) -> FieldRef { return &c.graph.suspect_translation_m; }, 0.001, 1e6},
+      {"graph.suspect_translation_voxels", "--graph-suspect-translation-voxels",
+       "the translation bound in voxels of the coarser map of the edge",
+       [](ServerConfig& c) -> FieldRef { return &c.graph.suspect_translation_voxels; }, 0, 1e6},
+      {"graph.max_suspects", "--graph-max-suspects",
+       "edges left out as suspect per component and optimisation, at most",
+       [](ServerConfig& c) -> FieldRef { return &c.graph.max_suspects; }, 0, 100000},
+      {"graph.max_iterations", "--graph-max-iterations",
+       "solver iterations of one pose-graph optimisation",
+       [](ServerConfig& c) -> FieldRef { return &c.graph.max_iterations; }, 1, 100000},
   };
   return keys;
 }

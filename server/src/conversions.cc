@@ -217,7 +217,7 @@ v1::EdgeStatus EdgeStatusToProto(storage::EdgeStatus status) {
   return v1::EDGE_STATUS_UNSPECIFIED;
 }
 
-v1::GraphEdge EdgeToProto(const storage::EdgeRecord& edge) {
+v1::GraphEdge EdgeToProto(const storage::EdgeRecord& edge, const storage::SuspectEdge* suspect) {
   v1::GraphEdge out;
   out.set_edge_id(edge.edge_id);
   out.set_from_submap_id(edge.from_submap_id);
@@ -236,6 +236,11 @@ v1::GraphEdge EdgeToProto(const storage::EdgeRecord& edge) {
   }
   out.set_superseded_by(edge.superseded_by);
   out.set_created_unix_ms(edge.created_unix_ms);
+  if (suspect != nullptr) {
+    out.set_status(v1::EDGE_STATUS_SUSPECT);
+    out.set_suspect_rotation_deg(suspect->rotation_deg);
+    out.set_suspect_translation_m(suspect->translation_m);
+  }
   return out;
 }
 
@@ -244,6 +249,7 @@ v1::Component ComponentToProto(const GraphModel::ComponentInfo& component) {
   out.set_component_id(component.component_id);
   out.set_anchor_submap_id(component.anchor_submap_id);
   out.set_anchor_pinned(component.anchor_pinned);
+  out.set_poses_optimised(component.poses_optimised);
   for (const auto& id : component.submap_ids) out.add_submap_ids(id);
   return out;
 }
@@ -257,8 +263,12 @@ v1::GetGraphResponse GraphToProto(const GraphModel& graph) {
     added->set_version(node.submap.version);
     added->set_component_id(node.component_id);
     *added->mutable_pose() = MatrixToProto(node.T_component_submap.matrix());
+    added->set_pose_optimised(node.pose_optimised);
   }
-  for (const auto& edge : graph.edges) *out.add_edges() = EdgeToProto(edge);
+  out.set_pose_version(graph.pose_version);
+  for (const auto& edge : graph.edges) {
+    *out.add_edges() = EdgeToProto(edge, graph.SuspectOf(edge.edge_id));
+  }
   for (const auto& component : graph.components) {
     *out.add_components() = ComponentToProto(component);
   }

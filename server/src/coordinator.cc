@@ -80,7 +80,10 @@ Coordinator::Coordinator(const Params& params, std::unique_ptr<storage::AtlasDb>
               stopping_),
       regions_(db_, cache_, view_,
                RegionService::Params{params.region_threads, true, params.region_limits}),
-      pool_(WorkerPool::Params{params.workers, params.queue_capacity}) {}
+      optimizer_(params.pose_graph, db_, view_, pool_, logger_),
+      pool_(WorkerPool::Params{params.workers, params.queue_capacity}) {
+  view_.SetChangeListener([this] { optimizer_.Request(); });
+}
 
 Coordinator::~Coordinator() { Shutdown(std::chrono::milliseconds(0)); }
 
@@ -119,6 +122,7 @@ void Coordinator::Shutdown(std::chrono::milliseconds grace) {
   if (shut_down_) return;
   shut_down_ = true;
   stopping_ = true;
+  optimizer_.Stop();
   events_.Close();
   if (!pool_.WaitIdle(grace)) {
     logger_->warn("event=shutdown_grace_expired in_flight={} action=cancel", pool_.in_flight());

@@ -5,6 +5,7 @@
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_join.h"
 #include "atlas/server/coordinator.h"
+#include "atlas/server/edge_information.h"
 #include "atlas/server/edge_quality.h"
 #include "atlas/server/id_check.h"
 
@@ -118,6 +119,7 @@ absl::StatusOr<storage::EdgeRecord> Coordinator::LinkSubmaps(const std::string& 
   edge.to_submap_id = to_submap_id;
   edge.T_from_to = T_from_to;
   edge.method = kManualMethod;
+  edge.information = HeuristicInformation(kManualMethod);
   edge.status = storage::EdgeStatus::kAccepted;
   edge.pinned = true;
   auto stored = db_.With([&](storage::AtlasDb& db) -> absl::StatusOr<storage::EdgeRecord> {

@@ -72,9 +72,14 @@ std::string StatusWord(storage::EdgeStatus status) {
 
 // "#id method[, status][, pinned]" then the scores that say how good the edge is: verification
 // and overlap when the edge has them, else its first three scores.
-std::string EdgeLabel(const storage::EdgeRecord& edge) {
+std::string EdgeLabel(const storage::EdgeRecord& edge, const storage::SuspectEdge* suspect) {
   std::string label = "#" + std::to_string(edge.edge_id) + " " + Printable(edge.method);
-  if (edge.status != storage::EdgeStatus::kAccepted) label += ", " + StatusWord(edge.status);
+  if (suspect != nullptr) {
+    label += ", suspect (" + FormatScore(suspect->rotation_deg) + " deg, " +
+             FormatScore(suspect->translation_m) + " m)";
+  } else if (edge.status != storage::EdgeStatus::kAccepted) {
+    label += ", " + StatusWord(edge.status);
+  }
   if (edge.pinned) label += ", pinned";
   std::string scores;
   for (const char* key : {kVerificationScoreKey, "overlap"}) {
@@ -92,6 +97,9 @@ std::string EdgeLabel(const storage::EdgeRecord& edge) {
 }
 
 std::string EdgeStyle(const GraphModel& graph, size_t index) {
+  if (graph.SuspectOf(graph.edges[index].edge_id) != nullptr) {
+    return "style=dashed, penwidth=2, color=red, fontcolor=red";
+  }
   switch (graph.edges[index].status) {
     case storage::EdgeStatus::kAccepted:
       return graph.IsTreeEdge(index) ? "style=bold" : "style=solid";
@@ -155,7 +163,8 @@ std::string WriteDot(const GraphModel& graph) {
     const auto to = graph.node_index.find(edge.to_submap_id);
     if (from == graph.node_index.end() || to == graph.node_index.end()) continue;
     dot << "  " << NodeName(from->second) << " -> " << NodeName(to->second)
-        << " [label=" << Quote(EdgeLabel(edge)) << ", " << EdgeStyle(graph, i) << "];\n";
+        << " [label=" << Quote(EdgeLabel(edge, graph.SuspectOf(edge.edge_id))) << ", "
+        << EdgeStyle(graph, i) << "];\n";
   }
   dot << "}\n";
   return dot.str();

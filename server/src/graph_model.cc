@@ -1,5 +1,6 @@
 #include "atlas/server/graph_model.h"
 
+#include <algorithm>
 #include <numeric>
 #include <queue>
 
@@ -49,7 +50,7 @@ Adjacency UsableAdjacency(const GraphModel& model, UnionFind& sets) {
   adjacency.quality.resize(model.edges.size());
   for (size_t i = 0; i < model.edges.size(); ++i) {
     const storage::EdgeRecord& edge = model.edges[i];
-    if (!storage::IsUsable(edge.status)) continue;
+    if (!storage::IsUsable(edge.status) || model.SuspectOf(edge.edge_id) != nullptr) continue;
     const auto from = model.node_index.find(edge.from_submap_id);
     const auto to = model.node_index.find(edge.to_submap_id);
     if (from == model.node_index.end() || to == model.node_index.end()) continue;
@@ -133,6 +134,45 @@ void PlaceFromAnchor(GraphModel& model, const Adjacency& adjacency, size_t ancho
   }
 }
 
+// Keeps the set's suspects that are still usable and not pinned.
+void TakeSuspects(GraphModel& model, const storage::PoseSet& pose_set) {
+  std::map<int64_t, const storage::EdgeRecord*> by_id;
+  for (const storage::EdgeRecord& edge : model.edges) by_id[edge.edge_id] = &edge;
+  for (const storage::SuspectEdge& suspect : pose_set.suspects) {
+    const auto edge = by_id.find(suspect.edge_id);
+    if (edge == by_id.end() || edge->second->pinned || !storage::IsUsable(edge->second->status)) {
+      continue;
+    }
+    model.suspects[suspect.edge_id] = suspect;
+  }
+}
+
+// A component takes the set's poses when the set holds exactly its members, at their versions,
+// in the frame of the same anchor.
+void TakeOptimisedPoses(GraphModel& model, const storage::PoseSet& pose_set) {
+  std::map<std::string, std::vector<const storage::OptimisedPose*>> by_component;
+  for (const storage::OptimisedPose& pose : pose_set.poses) {
+    by_component[pose.component_id].push_back(&pose);
+  }
+  for (GraphModel::ComponentInfo& component : model.components) {
+    const auto set = by_component.find(component.component_id);
+    if (set == by_component.end() || set->second.size() != component.submap_ids.size()) continue;
+    const bool same_members =
+        std::all_of(set->second.begin(), set->second.end(), [&](const storage::OptimisedPose* p) {
+          const GraphModel::Node* node = model.FindNode(p->submap_id);
+          return node != nullptr && node->component_id == component.component_id &&
+                 node->submap.version == p->submap_version;
+        });
+    if (!same_members) continue;
+    for (const storage::OptimisedPose* pose : set->second) {
+      GraphModel::Node& node = model.nodes[model.node_index.at(pose->submap_id)];
+      node.T_component_submap = ToTransform(pose->T_component_submap);
+      node.pose_optimised = true;
+    }
+    component.poses_optimised = true;
+  }
+}
+
 }  // namespace
 
 const GraphModel::Node* GraphModel::FindNode(const std::string& submap_id) const {
@@ -170,23 +210,32 @@ bool GraphModel::IsTreeEdge(size_t edge_index) const {
   return false;
 }
 
+const storage::SuspectEdge* GraphModel::SuspectOf(int64_t edge_id) const {
+  const auto it = suspects.find(edge_id);
+  return it == suspects.end() ? nullptr : &it->second;
+}
+
 GraphModel BuildGraphModel(std::vector<storage::SubmapRecord> submaps,
                            std::vector<storage::EdgeRecord> edges,
-                           const std::vector<storage::AtlasDb::AnchorPin>& anchor_pins) {
+                           const std::vector<storage::AtlasDb::AnchorPin>& anchor_pins,
+                           const storage::PoseSet& pose_set) {
   GraphModel model;
   model.edges = std::move(edges);
+  model.pose_version = pose_set.pose_version;
+  TakeSuspects(model, pose_set);
   model.nodes.reserve(submaps.size());
   for (auto& submap : submaps) {
     if (model.node_index.count(submap.submap_id) > 0) continue;  // defensive: one node per id
     model.node_index[submap.submap_id] = model.nodes.size();
     model.nodes.push_back(
-        GraphModel::Node{std::move(submap), {}, alignment::Transform::Identity(), -1});
+        GraphModel::Node{std::move(submap), {}, alignment::Transform::Identity(), -1, false});
   }
   UnionFind sets(model.nodes.size());
   const Adjacency adjacency = UsableAdjacency(model, sets);
   for (const size_t anchor : GroupComponents(model, sets, anchor_pins)) {
     PlaceFromAnchor(model, adjacency, anchor);
   }
+  TakeOptimisedPoses(model, pose_set);
   return model;
 }
 

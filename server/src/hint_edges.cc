@@ -2,6 +2,8 @@
 
 #include <Eigen/Geometry>
 
+#include "atlas/server/edge_information.h"
+
 namespace atlas::server {
 
 bool IsGivenEdgeMethod(const std::string& method) {
@@ -23,6 +25,7 @@ std::vector<storage::EdgeRecord> OwnHintEdges(const std::vector<storage::SubmapR
     edge.to_submap_id = submap.submap_id;
     edge.T_from_to = submap.hint_transform;
     edge.method = kRelativeMethod;
+    edge.information = HeuristicInformation(kRelativeMethod);
     edges.push_back(edge);
   } else if (submap.hint_kind == storage::PoseHintKind::kOdometry) {
     for (size_t i = index; i-- > 0;) {
@@ -40,6 +43,7 @@ std::vector<storage::EdgeRecord> OwnHintEdges(const std::vector<storage::SubmapR
       edge.to_submap_id = submap.submap_id;
       edge.T_from_to = (T_odom_prev.inverse() * T_odom_new).matrix();
       edge.method = kOdometryMethod;
+      edge.information = HeuristicInformation(kOdometryMethod);
       edges.push_back(edge);
       break;
     }

@@ -151,6 +151,31 @@ INSERT INTO submap_last_versions (submap_id, last_version)
 
 PRAGMA user_version = 2;
 )sql"},
+    {3, R"sql(
+CREATE TABLE pose_sets (
+  pose_version INTEGER PRIMARY KEY AUTOINCREMENT,
+  created_ms   INTEGER NOT NULL
+) STRICT;
+
+CREATE TABLE pose_set_poses (
+  pose_version   INTEGER NOT NULL REFERENCES pose_sets (pose_version) ON DELETE CASCADE,
+  submap_id      TEXT NOT NULL CHECK (length(submap_id) > 0),
+  submap_version INTEGER NOT NULL CHECK (submap_version >= 1),
+  component_id   TEXT NOT NULL CHECK (length(component_id) > 0),
+  transform      BLOB NOT NULL CHECK (length(transform) = 128),
+  PRIMARY KEY (pose_version, submap_id)
+) STRICT, WITHOUT ROWID;
+
+CREATE TABLE pose_set_suspects (
+  pose_version       INTEGER NOT NULL REFERENCES pose_sets (pose_version) ON DELETE CASCADE,
+  edge_id            INTEGER NOT NULL,
+  rotation_deg_bits  INTEGER NOT NULL,
+  translation_m_bits INTEGER NOT NULL,
+  PRIMARY KEY (pose_version, edge_id)
+) STRICT, WITHOUT ROWID;
+
+PRAGMA user_version = 3;
+)sql"},
 };
 
 }  // namespace atlas::storage::internal

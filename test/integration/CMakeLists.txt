@@ -26,11 +26,16 @@ if(TARGET atlas_client)
 
   # Talking to atlasd as robots do (upload cut submaps, follow jobs, read poses and regions), and
   # the shared end-to-end scenario: used by the alignment tests below and test/bench.
-  add_library(atlas_e2e_support STATIC atlas_session.cc e2e_scenario.cc)
+  add_library(atlas_e2e_support STATIC atlas_session.cc e2e_scenario.cc pose_graph_scenario.cc)
   target_include_directories(atlas_e2e_support PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
   target_link_libraries(atlas_e2e_support
     PUBLIC atlas_atlasd_process atlas_client atlas_server atlas_bench_harness atlas_proto)
   atlas_set_warnings(atlas_e2e_support)
+
+  # Pose-graph optimisation on an atlas cut from one real map (no daemon: storage, model, solver).
+  atlas_add_test(test_pose_graph
+    SOURCES pose_graph_test.cc
+    LIBS atlas_e2e_support)
 
   # Robots that never met, aligned by the server: minutes of alignment, labelled "long".
   atlas_add_test(test_e2e_alignment

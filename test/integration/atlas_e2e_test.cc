@@ -36,10 +36,9 @@ constexpr auto kStartWait = std::chrono::seconds(30);
 // only keeps a broken server from hanging the suite.
 constexpr auto kJobWait = std::chrono::minutes(10);
 constexpr double kRotationToleranceDeg = 1.0;
-// Two voxels is the target for one edge. A submap placed through a chain of edges carries the
-// error of each (about one voxel per edge here) until poses are optimised over the whole graph;
-// measured worst with the maximum spanning tree: 0.75 deg, 2.5 voxels, three edges from the anchor.
-constexpr double kTranslationToleranceVoxels = 3.0;
+// Poses optimised over every edge, cycles included: measured worst 0.72 deg, 1.7 voxels (the
+// spanning tree alone placed a tile three edges from the anchor 2.5 voxels off).
+constexpr double kTranslationToleranceVoxels = 2.0;
 constexpr uint64_t kPoseSeed = 20261214;
 
 // A part of building 079 of about one tile's size: 5 cm too, so the server really compares it.

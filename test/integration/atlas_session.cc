@@ -3,7 +3,9 @@
 #include <grpcpp/create_channel.h>
 
 #include <algorithm>
+#include <chrono>
 #include <sstream>
+#include <thread>
 
 #include "absl/strings/str_cat.h"
 #include "atlas/alignment/octree_codec.h"
@@ -125,8 +127,29 @@ absl::StatusOr<uint64_t> AtlasSession::Upload(const std::string& robot_id,
 
 absl::StatusOr<v1::GetGraphResponse> AtlasSession::Graph() { return client_.GetGraph(); }
 
+namespace {
+
+bool AllPosesOptimised(const v1::GetGraphResponse& graph) {
+  return std::all_of(graph.components().begin(), graph.components().end(),
+                     [](const v1::Component& c) { return c.poses_optimised(); });
+}
+
+}  // namespace
+
+absl::StatusOr<v1::GetGraphResponse> AtlasSession::OptimisedGraph() {
+  // The optimisation runs on the worker pool after each change: bounded wait, then the answer.
+  constexpr int kPolls = 600;
+  constexpr auto kPollEvery = std::chrono::milliseconds(100);
+  for (int poll = 0;; ++poll) {
+    auto graph = client_.GetGraph();
+    if (!graph.ok() || AllPosesOptimised(*graph)) return graph;
+    if (poll == kPolls) return absl::DeadlineExceededError("poses not optimised after 60 s");
+    std::this_thread::sleep_for(kPollEvery);
+  }
+}
+
 absl::StatusOr<std::map<std::string, PlacedSubmap>> AtlasSession::Placements() {
-  auto graph = client_.GetGraph();
+  auto graph = OptimisedGraph();
   if (!graph.ok()) return graph.status();
   std::map<std::string, PlacedSubmap> placed;
   for (const v1::GraphNode& node : graph->nodes()) {

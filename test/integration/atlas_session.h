@@ -90,7 +90,10 @@ class AtlasSession {
   absl::StatusOr<uint64_t> Upload(const std::string& robot_id, const bench::SubmapCut& cut,
                                   const v1::PoseHint& hint);
   absl::StatusOr<v1::GetGraphResponse> Graph();
-  // Every node of the graph by submap id.
+  // The graph once every component's poses come from the optimised pose set (polled for at
+  // most a minute; DEADLINE_EXCEEDED after that).
+  absl::StatusOr<v1::GetGraphResponse> OptimisedGraph();
+  // Every node of OptimisedGraph() by submap id.
   absl::StatusOr<std::map<std::string, PlacedSubmap>> Placements();
   // The merged region over `box_reference` (frame of `reference_id`; empty = the largest
   // component's anchor).

@@ -15,6 +15,7 @@ atlas_add_test(test_server_units
     graph_model_test.cc
     hint_edges_test.cc
     octree_cache_test.cc
+    pose_graph_optimizer_test.cc
     prepared_cache_test.cc
     region_budget_test.cc
     worker_pool_test.cc

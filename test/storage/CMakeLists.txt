@@ -15,6 +15,7 @@ atlas_add_test(test_storage
     commit_edges_test.cc
     delete_pins_jobs_test.cc
     migration_test.cc
+    pose_sets_test.cc
     backup_test.cc
     durability_test.cc
     internals_test.cc

@@ -81,7 +81,7 @@ TEST(storage_MigrationTest, Version1DatabaseMigratesKeepingEveryRowAndId) {
   WriteVersion1Database(path);
   if (HasFatalFailure()) return;
   ASSERT_OK_AND_ASSIGN(const std::unique_ptr<AtlasDb> db, OpenFile(path));
-  EXPECT_EQ(db->SchemaVersion(), 2);
+  EXPECT_EQ(db->SchemaVersion(), AtlasDb::kSchemaVersion);  // every step ran
 
   ASSERT_OK_AND_ASSIGN(const std::vector<EdgeRecord> edges, db->ListEdges());
   ASSERT_EQ(edges.size(), 2u);

@@ -4,6 +4,9 @@
 // every write that changes submaps, edges or anchors calls Refresh() inside the same serialised
 // step, so a reader never sees a half-applied change.
 //
+// After each successful Refresh() that follows a write, the change listener (if any) is called,
+// still under the connection: the pose-graph optimisation uses it to learn that the graph moved.
+//
 // A failed Refresh() keeps the last good model and marks the view stale; Current() then retries
 // the rebuild before it answers, so a reader never gets a model older than the last write.
 //
@@ -13,6 +16,7 @@
 #pragma once
 
 #include <cstdint>
+#include <functional>
 #include <memory>
 #include <mutex>
 
@@ -30,8 +34,12 @@ namespace atlas::server {
 class AtlasView {
  public:
   AtlasView();
-  // Rebuilds the model from the database (submaps, edges, anchor pins) and publishes it.
-  absl::Status Refresh(storage::AtlasDb& db);
+  // Rebuilds the model from the database (submaps, edges, anchor pins, the newest optimised
+  // pose set) and publishes it. `notify`: call the change listener afterwards (false for the
+  // optimisation's own refresh, which changes no edge).
+  absl::Status Refresh(storage::AtlasDb& db, bool notify = true);
+  // Called after every notifying Refresh; set once, before the first Refresh. Must not block.
+  void SetChangeListener(std::function<void()> listener);
   // The last published model; never null (empty before the first Refresh).
   std::shared_ptr<const GraphModel> Snapshot() const;
   // The last published model, rebuilt first (taking the connection) when no Refresh has
@@ -42,6 +50,7 @@ class AtlasView {
 
  private:
   mutable std::mutex mutex_;
+  std::function<void()> listener_;
   std::shared_ptr<const GraphModel> model_;
   uint64_t generation_ = 0;
   bool stale_ = true;

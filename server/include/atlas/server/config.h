@@ -13,6 +13,7 @@
 #include "absl/status/statusor.h"
 #include "atlas/alignment/aligner_params.h"
 #include "atlas/server/access_policy.h"
+#include "atlas/server/pose_graph_optimizer.h"
 
 namespace atlas::server {
 
@@ -63,6 +64,7 @@ struct ServerConfig {
   double shutdown_grace_seconds = 10.0;  // SIGINT/SIGTERM: time for running jobs to finish, s
   int cores = 0;  // cores atlasd may use (workers x align.threads_per_alignment); 0 = all
   AlignConfig align;
+  PoseGraphParams graph;  // the `graph:` section: pose-graph optimisation and suspect edges
   // on: every RPC needs a bearer token from `tokens`. off is allowed on loopback addresses only.
   bool auth = false;
   std::vector<TokenEntry> tokens;  // accepted tokens (only their SHA-256 digests)

@@ -46,8 +46,10 @@ v1::SubmapInfo SubmapInfoToProto(const storage::SubmapRecord& submap,
                                  const std::string& component_id);
 v1::Job JobToProto(const storage::JobRecord& job);
 v1::EdgeStatus EdgeStatusToProto(storage::EdgeStatus status);
-// Every field; information is left empty when unknown (all zero).
-v1::GraphEdge EdgeToProto(const storage::EdgeRecord& edge);
+// Every field; information is left empty when unknown (all zero). `suspect` (the graph's entry
+// for the edge, or null) turns the status into SUSPECT with its residuals.
+v1::GraphEdge EdgeToProto(const storage::EdgeRecord& edge,
+                          const storage::SuspectEdge* suspect = nullptr);
 v1::Component ComponentToProto(const GraphModel::ComponentInfo& component);
 // Nodes (pose = T_component_submap), edges and components; the DOT text is not filled.
 v1::GetGraphResponse GraphToProto(const GraphModel& graph);

@@ -25,6 +25,7 @@
 #include "atlas/alignment/aligner.h"
 #include "atlas/server/atlas_view.h"
 #include "atlas/server/graph_model.h"
+#include "atlas/server/graph_optimizer.h"
 #include "atlas/server/job_events.h"
 #include "atlas/server/job_runner.h"
 #include "atlas/server/locked_db.h"
@@ -53,6 +54,7 @@ class Coordinator {
     uint64_t prepared_cache_bytes = 512ull << 20;  // prepared-map cache, bytes
     RegionLimits region_limits;                    // what one region query may build and return
     JobLimits jobs;                                // time budget, candidates, threads per job
+    PoseGraphParams pose_graph;                    // the optimisation after each graph change
     // The database file: backups are made next to it, through a connection of their own.
     // Empty or ":memory:" = no file, so Backup() is refused.
     std::string db_path;
@@ -156,6 +158,7 @@ class Coordinator {
   PreparedCache& prepared() { return prepared_; }
   AtlasView& view() { return view_; }
   RegionService& regions() { return regions_; }
+  GraphOptimizer& optimizer() { return optimizer_; }
   const Params& params() const { return params_; }
   int workers() const { return pool_.threads(); }
   bool stopping() const { return stopping_; }
@@ -189,6 +192,7 @@ class Coordinator {
   std::atomic<bool> backups_stopped_{false};
   JobRunner runner_;
   RegionService regions_;
+  GraphOptimizer optimizer_;  // uses pool_, which is destroyed (joined) before it
   WorkerPool pool_;  // last: destroyed (joined) first, while everything its tasks use lives
   bool shut_down_ = false;
 };

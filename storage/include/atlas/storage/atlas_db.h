@@ -37,7 +37,7 @@ class AtlasDb {
   AtlasDb& operator=(const AtlasDb&) = delete;
 
   // The schema version this build creates and reads (PRAGMA user_version).
-  static constexpr int kSchemaVersion = 2;
+  static constexpr int kSchemaVersion = 3;
   // The open database's user_version (kSchemaVersion after a successful Open; -1 when it
   // cannot be read).
   int SchemaVersion() const;
@@ -136,6 +136,13 @@ class AtlasDb {
   };
   // By pin time, oldest first.
   absl::StatusOr<std::vector<AnchorPin>> ListAnchorPins();
+
+  // The pose-graph optimisation's output. StorePoseSet writes a whole set in one transaction,
+  // assigns it the next pose_version (returned) and drops the older sets, so a reader always
+  // gets one consistent set. INVALID_ARGUMENT for an empty id, version 0 or a non-finite value.
+  absl::StatusOr<int64_t> StorePoseSet(const PoseSet& set);
+  // The newest set; pose_version 0 (and nothing in it) when none was stored.
+  absl::StatusOr<PoseSet> NewestPoseSet();
 
   // Queues a job of `kind` for the submap's latest version (NOT_FOUND for an unknown id,
   // INVALID_ARGUMENT for an unknown kind).

@@ -7,6 +7,7 @@
 #include <cstdint>
 #include <map>
 #include <string>
+#include <vector>
 
 namespace atlas::storage {
 
@@ -77,6 +78,32 @@ struct EdgeRecord {
   bool pinned = false;          // protected from re-validation (set by an admin)
   int64_t superseded_by = 0;    // edge id that replaced this one (status superseded), else 0
   int64_t created_unix_ms = 0;  // 0 on insert = the time of the insert
+};
+
+// One submap's pose in its component's frame, as the pose-graph optimisation left it.
+struct OptimisedPose {
+  std::string submap_id;
+  uint32_t submap_version = 0;
+  std::string component_id;  // the component's anchor submap id
+  Eigen::Matrix4d T_component_submap = Eigen::Matrix4d::Identity();
+};
+
+// An edge the optimisation left out because the graph's cycles disagree with it; its residual
+// against the optimised poses: rotation in degrees, translation in metres at the to-submap's
+// box centre.
+struct SuspectEdge {
+  int64_t edge_id = 0;
+  double rotation_deg = 0.0;
+  double translation_m = 0.0;
+};
+
+// One consistent set of optimised poses for the whole atlas, written in one transaction;
+// readers take the newest set. pose_version 0 = none stored yet.
+struct PoseSet {
+  int64_t pose_version = 0;     // assigned by the database: 1, 2, ...
+  int64_t created_unix_ms = 0;  // 0 on insert = the time of the insert
+  std::vector<OptimisedPose> poses;
+  std::vector<SuspectEdge> suspects;
 };
 
 enum class JobState : int { kQueued = 1, kRunning = 2, kDone = 3, kFailed = 4 };
