@@ -170,6 +170,7 @@ void TakeOptimisedPoses(GraphModel& model, const storage::PoseSet& pose_set) {
       node.pose_optimised = true;
     }
     component.poses_optimised = true;
+    component.optimised_inputs_hash = set->second.front()->inputs_hash;
   }
 }
 

@@ -25,6 +25,33 @@ std::string InputsOf(const GraphModel& model, const GraphModel::ComponentInfo& c
   return inputs.str();
 }
 
+// FNV-1a: a fingerprint that stays the same across builds and restarts.
+int64_t Fingerprint(const std::string& text) {
+  uint64_t hash = 14695981039346656037ull;
+  for (const unsigned char c : text) hash = (hash ^ c) * 1099511628211ull;
+  return static_cast<int64_t>(hash);
+}
+
+// The stored optimisation of `component` as the model read it (poses and its suspects).
+ComponentPoses StoredResult(const GraphModel& model, const GraphModel::ComponentInfo& component) {
+  ComponentPoses stored;
+  for (const std::string& id : component.submap_ids) {
+    const GraphModel::Node* node = model.FindNode(id);
+    stored.poses.push_back({id, node->submap.version, component.component_id,
+                            node->T_component_submap.matrix(), component.optimised_inputs_hash});
+  }
+  for (const auto& [edge_id, suspect] : model.suspects) {
+    for (const storage::EdgeRecord& edge : model.edges) {
+      if (edge.edge_id != edge_id) continue;
+      const GraphModel::Node* from = model.FindNode(edge.from_submap_id);
+      if (from != nullptr && from->component_id == component.component_id) {
+        stored.suspects.push_back(suspect);
+      }
+    }
+  }
+  return stored;
+}
+
 }  // namespace
 
 GraphOptimizer::GraphOptimizer(const PoseGraphParams& params, LockedDb& db, AtlasView& view,
@@ -76,17 +103,25 @@ bool GraphOptimizer::RunOnce() {
   uint64_t optimised = 0;
   for (const GraphModel::ComponentInfo& component : model->components) {
     std::string inputs = InputsOf(*model, component);
+    const int64_t fingerprint = Fingerprint(inputs);
     const auto last = last_.find(component.component_id);
     if (last != last_.end() && last->second.inputs == inputs && component.poses_optimised) {
       results.emplace(component.component_id, last->second);
       continue;
     }
+    // After a restart the stored set stands when it was made from the same inputs.
+    if (component.poses_optimised && component.optimised_inputs_hash == fingerprint) {
+      results[component.component_id] = {std::move(inputs), StoredResult(*model, component)};
+      continue;
+    }
     auto poses = OptimiseComponent(*model, component, params_, [this] { return stopped_.load(); });
     if (!poses.ok()) return false;  // stopped
+    for (storage::OptimisedPose& pose : poses->poses) pose.inputs_hash = fingerprint;
     results[component.component_id] = {std::move(inputs), std::move(*poses)};
     ++optimised;
   }
-  if (optimised == 0 && results.size() == last_.size()) {
+  // Nothing new: keep the stored set (a vanished component's entries match no component).
+  if (optimised == 0) {
     last_ = std::move(results);
     return true;
   }

@@ -163,6 +163,7 @@ CREATE TABLE pose_set_poses (
   submap_version INTEGER NOT NULL CHECK (submap_version >= 1),
   component_id   TEXT NOT NULL CHECK (length(component_id) > 0),
   transform      BLOB NOT NULL CHECK (length(transform) = 128),
+  inputs_hash    INTEGER NOT NULL,
   PRIMARY KEY (pose_version, submap_id)
 ) STRICT, WITHOUT ROWID;
 

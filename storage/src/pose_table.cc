@@ -15,7 +15,7 @@ absl::Status InsertPoses(sqlite3* db, int64_t version, const PoseSet& set) {
       Statement insert,
       Statement::Prepare(db,
                          "INSERT INTO pose_set_poses (pose_version, submap_id, submap_version, "
-                         "component_id, transform) VALUES (?1, ?2, ?3, ?4, ?5)",
+                         "component_id, transform, inputs_hash) VALUES (?1, ?2, ?3, ?4, ?5, ?6)",
                          Cat("store pose set ", version)));
   for (const OptimisedPose& pose : set.poses) {
     const std::string transform = EncodeMatrix4d(pose.T_component_submap);
@@ -23,7 +23,8 @@ absl::Status InsertPoses(sqlite3* db, int64_t version, const PoseSet& set) {
         .BindText(2, pose.submap_id)
         .BindInt64(3, pose.submap_version)
         .BindText(4, pose.component_id)
-        .BindBlob(5, transform);
+        .BindBlob(5, transform)
+        .BindInt64(6, pose.inputs_hash);
     ATLAS_STORAGE_RETURN_IF_ERROR(insert.Run());
     insert.Reset();
   }
@@ -52,7 +53,7 @@ absl::Status SelectPoses(sqlite3* db, PoseSet& set) {
   ATLAS_STORAGE_ASSIGN_OR_RETURN(
       Statement query,
       Statement::Prepare(db,
-                         "SELECT submap_id, submap_version, component_id, transform FROM "
+                         "SELECT submap_id, submap_version, component_id, transform, inputs_hash FROM "
                          "pose_set_poses WHERE pose_version = ?1 ORDER BY submap_id",
                          Cat("read pose set ", set.pose_version)));
   query.BindInt64(1, set.pose_version);
@@ -69,6 +70,7 @@ absl::Status SelectPoses(sqlite3* db, PoseSet& set) {
                                      pose.submap_id, "' has a malformed transform"));
     }
     pose.T_component_submap = *transform;
+    pose.inputs_hash = query.ColumnInt64(4);
     set.poses.push_back(std::move(pose));
   }
 }

@@ -219,11 +219,25 @@ class AtlasdIntegrationTest : public ::testing::Test {
     for (auto& info : *response.mutable_submaps()) info.clear_uploaded_unix_ms();
     return response.DebugString();
   }
-  std::string GraphText() {
+  std::string GraphText() { return Graph().DebugString(); }
+  v1::GetGraphResponse Graph() {
     grpc::ClientContext context;
     v1::GetGraphResponse response;
     EXPECT_TRUE(stub_->GetGraph(&context, v1::GetGraphRequest(), &response).ok());
-    return response.DebugString();
+    return response;
+  }
+  // The graph once the optimisation has caught up with every component (bounded poll).
+  std::string OptimisedGraphText() {
+    for (int poll = 0; poll < 300; ++poll) {
+      const v1::GetGraphResponse graph = Graph();
+      if (std::all_of(graph.components().begin(), graph.components().end(),
+                      [](const v1::Component& c) { return c.poses_optimised(); })) {
+        return graph.DebugString();
+      }
+      std::this_thread::sleep_for(std::chrono::milliseconds(100));
+    }
+    ADD_FAILURE() << "poses not optimised after 30 s";
+    return GraphText();
   }
 
   // Voxel by voxel over the box (map frame): where the original map is known and the voxel is
@@ -359,7 +373,7 @@ TEST_F(AtlasdIntegrationTest, UploadQueryRestartRefuseSecondAndSurviveKill9) {
     ExpectRegionMatchesOriginal(**tree, box_b_map, T_b0_map, {&b0, &b1});
   }
   const std::string list_before = ListText();
-  const std::string graph_before = GraphText();
+  const std::string graph_before = OptimisedGraphText();
 
   // A second atlasd on the same database refuses to start, naming the first one's pid.
   second_ = SpawnAtlasd(ATLASD_PATH, {"--db", db_, "--listen", "127.0.0.1:0"}, dir_ + "/second",
@@ -381,7 +395,7 @@ TEST_F(AtlasdIntegrationTest, UploadQueryRestartRefuseSecondAndSurviveKill9) {
   EXPECT_TRUE(WIFEXITED(*stopped) && WEXITSTATUS(*stopped) == 0);
   Start(&first_, "restarted");
   EXPECT_EQ(ListText(), list_before);
-  EXPECT_EQ(GraphText(), graph_before);
+  EXPECT_EQ(OptimisedGraphText(), graph_before);  // the stored poses, not optimised again
   const Region region_a_again = Query(alignment::TransformBox(T_a0_map, box_a_map), "");
   ASSERT_TRUE(region_a_again.status.ok());
   EXPECT_TRUE(region_a_again.bytes == region_a.bytes);

@@ -47,6 +47,7 @@ struct GraphModel {
     bool anchor_pinned = false;           // chosen by an admin (else the earliest upload)
     std::vector<std::string> submap_ids;  // upload order
     bool poses_optimised = false;         // every member's pose comes from the optimised set
+    int64_t optimised_inputs_hash = 0;    // the set's fingerprint of its inputs (when optimised)
   };
 
   std::vector<Node> nodes;                 // upload order

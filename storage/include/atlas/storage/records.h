@@ -86,6 +86,9 @@ struct OptimisedPose {
   uint32_t submap_version = 0;
   std::string component_id;  // the component's anchor submap id
   Eigen::Matrix4d T_component_submap = Eigen::Matrix4d::Identity();
+  // A fingerprint of what the component's optimisation read (the same for all its members), so
+  // that a restart can tell whether the stored poses are still the graph's.
+  int64_t inputs_hash = 0;
 };
 
 // An edge the optimisation left out because the graph's cycles disagree with it; its residual
