@@ -52,10 +52,11 @@ absl::Status InsertSuspects(sqlite3* db, int64_t version, const PoseSet& set) {
 absl::Status SelectPoses(sqlite3* db, PoseSet& set) {
   ATLAS_STORAGE_ASSIGN_OR_RETURN(
       Statement query,
-      Statement::Prepare(db,
-                         "SELECT submap_id, submap_version, component_id, transform, inputs_hash FROM "
-                         "pose_set_poses WHERE pose_version = ?1 ORDER BY submap_id",
-                         Cat("read pose set ", set.pose_version)));
+      Statement::Prepare(
+          db,
+          "SELECT submap_id, submap_version, component_id, transform, inputs_hash FROM "
+          "pose_set_poses WHERE pose_version = ?1 ORDER BY submap_id",
+          Cat("read pose set ", set.pose_version)));
   query.BindInt64(1, set.pose_version);
   while (true) {
     ATLAS_STORAGE_ASSIGN_OR_RETURN(const bool row, query.Step());
