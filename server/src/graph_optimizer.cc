@@ -40,13 +40,11 @@ ComponentPoses StoredResult(const GraphModel& model, const GraphModel::Component
     stored.poses.push_back({id, node->submap.version, component.component_id,
                             node->T_component_submap.matrix(), component.optimised_inputs_hash});
   }
-  for (const auto& [edge_id, suspect] : model.suspects) {
-    for (const storage::EdgeRecord& edge : model.edges) {
-      if (edge.edge_id != edge_id) continue;
-      const GraphModel::Node* from = model.FindNode(edge.from_submap_id);
-      if (from != nullptr && from->component_id == component.component_id) {
-        stored.suspects.push_back(suspect);
-      }
+  for (const storage::EdgeRecord& edge : model.edges) {
+    const storage::SuspectEdge* suspect = model.SuspectOf(edge.edge_id);
+    const GraphModel::Node* from = model.FindNode(edge.from_submap_id);
+    if (suspect != nullptr && from != nullptr && from->component_id == component.component_id) {
+      stored.suspects.push_back(*suspect);
     }
   }
   return stored;
