@@ -1,13 +1,16 @@
 #!/usr/bin/env bash
 # Builds the alignment benchmark harness (Release), generates a suite's scenarios, runs our
-# aligner and the Open3D peer on them, and writes under ./out/bench/:
+# aligner and the Open3D peer on them, scores both with the harness's one rule, and writes
+# under ./out/bench/:
 #   scenarios/<name>/...   the generated pairs with truth.json
-#   ours.{csv,json,log}    atlas_bench_align results     peer.{csv,json,log}  the peer's
+#   ours.{csv,json,log}    atlas_bench_align results
+#   peer.answers.jsonl     the peer's raw answers; peer.{csv,json} as scored by atlas_bench_score
 #   summary.md             side-by-side summary           plot.png  error and time vs overlap
 #
-# usage: deploy/bench_align.sh [--suite public|smoke|holdout|PATH.json] [--method NAME] [--budget S]
-#                              [--threads N] [--params SETS.json] [--filter REGEX] [--no-peer]
-#                              [--no-ours] [--regenerate]
+# usage: deploy/bench_align.sh [--suite public|smoke|holdout|PATH.json]
+#                              [--method NAME] [--budget S] [--threads N]
+#                              [--params SETS.json] [--filter REGEX] [--no-peer] [--no-ours]
+#                              [--regenerate]
 # Environment: ATLAS_BUILD_DIR (default <repo>/build), ATLAS_JOBS (default 2).
 set -euo pipefail
 repo="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
@@ -28,15 +31,15 @@ while (($#)); do
     --no-peer) run_peer=0; shift ;;
     --no-ours) run_ours=0; shift ;;
     --regenerate) regenerate=1; shift ;;
-    -h|--help) sed -n '2,12p' "${BASH_SOURCE[0]}"; exit 0 ;;
+    -h|--help) sed -n '2,15p' "${BASH_SOURCE[0]}"; exit 0 ;;
     *) echo "bench_align: unknown argument $1" >&2; exit 2 ;;
   esac
 done
+suites_dir="$repo/test/bench/suites"
 case "$suite" in
-  public|smoke|holdout) suite_file="$repo/test/bench/suites/$suite.json" ;;
+  public|smoke|holdout) suite_file="$suites_dir/$suite.json" ;;
   *) suite_file="$(cd "$(dirname "$suite")" && pwd)/$(basename "$suite")" ;;
 esac
-[[ -f "$suite_file" ]] || { echo "bench_align: no suite $suite_file" >&2; exit 2; }
 python=/usr/bin/python3
 peer_dir="$repo/test/bench/peer"
 
@@ -46,8 +49,10 @@ cmake -S "$repo" -B "$build_dir" -DCMAKE_BUILD_TYPE=Release -DATLAS_BUILD_TESTS=
   -DATLAS_BUILD_BENCH=ON "${launcher[@]}" >/dev/null
 targets=(atlas_bench_scenarios)
 ((run_ours)) && targets+=(atlas_bench_align)
+((run_peer)) && targets+=(atlas_bench_score)
 cmake --build "$build_dir" --target "${targets[@]}" -j "$jobs"
 bin="$build_dir/test/bench/harness"
+[[ -f "$suite_file" ]] || { echo "bench_align: no suite $suite_file" >&2; exit 2; }
 
 mkdir -p "$out"
 scenarios="$out/scenarios"
@@ -73,6 +78,9 @@ if ((run_peer)); then
   echo "== peer (Open3D)"
   "$python" "$peer_dir/open3d_peer.py" --scenarios "$scenarios" --suite "$suite_file" \
     --filter "$filter" --threads "$threads" --out "$out/peer" 2>&1 | tee "$out/peer.log"
+  echo "== scoring the peer's answers"
+  "$bin/atlas_bench_score" --scenarios "$scenarios" --answers "$out/peer.answers.jsonl" \
+    --out "$out/peer" 2>&1 | tee -a "$out/peer.log"
 fi
 
 # Summary and plot from the results of this run (a skipped side is left out).
@@ -83,4 +91,4 @@ csvs=()
   --command "$cmdline" > "$out/summary.md"
 "$python" "$peer_dir/plot.py" "${csvs[@]}" --out "$out/plot.png"
 echo "== wrote $out/summary.md and $out/plot.png"
-sed -n '/^| /,/^$/p' "$out/summary.md" | head -14
+sed -n '/^| /,/^$/p' "$out/summary.md" | head -22

@@ -1,16 +1,21 @@
-// End-to-end check of the scenario generator: runs atlas_bench_scenarios on the 2-scenario mini
-// suite (small crops of geb079) and proves the written truth right: the model's occupied
-// voxels, moved by T_scene_model, land on the scene's occupied voxels wherever the crops share
-// space, and a truth off by a metre does not.
+// End-to-end check of the scenario generator and the scoring tool: runs atlas_bench_scenarios on
+// the 2-scenario mini suite (small crops of geb079) and proves the written truth right (the
+// model's occupied voxels, moved by T_scene_model, land on the scene's occupied voxels wherever
+// the crops share space, and a truth off by a metre does not; the recorded centroid is the
+// model's), then scores hand-written answers with atlas_bench_score.
 #include <gtest/gtest.h>
 #include <unistd.h>
 
 #include <cstdlib>
 #include <filesystem>
+#include <map>
 #include <nlohmann/json.hpp>
+#include <sstream>
 #include <string>
+#include <vector>
 
 #include "bench_octree_io.h"
+#include "bench_scoring.h"
 #include "map_agreement.h"
 #include "scenario.h"
 
@@ -43,16 +48,33 @@ alignment::Box BoxFromJson(const json& j) {
                                      Eigen::Vector3d(j[3], j[4], j[5]));
 }
 
-TEST(BenchGenerator, WritesFilesAndATruthThatPutsTheModelOnTheScene) {
-  const fs::path out =
-      fs::temp_directory_path() / ("atlas_bench_generator_test_" + std::to_string(::getpid()));
-  fs::remove_all(out);
-  const std::string command =
-      std::string(ATLAS_BENCH_SCENARIOS_EXE) + " --suite " + ATLAS_BENCH_MINI_SUITE + " --out " +
-      out.string() + " --data-dir " + ATLAS_TEST_DATA_DIR + " > " +
-      (fs::temp_directory_path() / "atlas_bench_generator_test.log").string();
-  ASSERT_EQ(std::system(command.c_str()), 0) << command;
+// Generates the mini suite once for all tests of this file.
+class BenchGenerator : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    out_ = new fs::path(fs::temp_directory_path() /
+                        ("atlas_bench_generator_test_" + std::to_string(::getpid())));
+    fs::remove_all(*out_);
+    const std::string command =
+        std::string(ATLAS_BENCH_SCENARIOS_EXE) + " --suite " + ATLAS_BENCH_MINI_SUITE + " --out " +
+        out_->string() + " --data-dir " + ATLAS_TEST_DATA_DIR + " > " +
+        (fs::temp_directory_path() / "atlas_bench_generator_test.log").string();
+    generated_ = std::system(command.c_str()) == 0;
+  }
+  static void TearDownTestSuite() {
+    fs::remove_all(*out_);
+    delete out_;
+  }
+  void SetUp() override { ASSERT_TRUE(generated_) << "atlas_bench_scenarios failed"; }
 
+  static fs::path* out_;
+  static bool generated_;
+};
+fs::path* BenchGenerator::out_ = nullptr;
+bool BenchGenerator::generated_ = false;
+
+TEST_F(BenchGenerator, WritesFilesAndATruthThatPutsTheModelOnTheScene) {
+  const fs::path out = *out_;
   auto suite_text = ReadTextFile(ATLAS_BENCH_MINI_SUITE);
   ASSERT_TRUE(suite_text.ok());
   auto suite = ParseSuite(*suite_text, ".");
@@ -110,8 +132,114 @@ TEST(BenchGenerator, WritesFilesAndATruthThatPutsTheModelOnTheScene) {
     EXPECT_EQ(tested_shifted, tested);
     EXPECT_LT(wrong, right - 0.3);
   }
+}
 
-  fs::remove_all(out);
+TEST_F(BenchGenerator, TruthRecordsTheModelCentroidAndThePairExtent) {
+  const fs::path dir = *out_ / "geb079_mini_yaw30";
+  auto model = ReadOctreeFile((dir / "model.bt").string());
+  ASSERT_TRUE(model.ok()) << model.status();
+  Eigen::Vector3d mean = Eigen::Vector3d::Zero();
+  const std::vector<Eigen::Vector3d> points = OccupiedVoxelCentres(**model);
+  ASSERT_FALSE(points.empty());
+  for (const Eigen::Vector3d& p : points) mean += p;
+  mean /= static_cast<double>(points.size());
+
+  auto truth = LoadScenarioTruth(dir.string());
+  ASSERT_TRUE(truth.ok()) << truth.status();
+  EXPECT_LT((truth->centroid_model - mean).norm(), 1e-6);
+  // The boxes span x in [-2, 7] and y in [-4, 4]: the pair is at most 9 m across.
+  EXPECT_GT(truth->extent_m, 8.0);
+  EXPECT_LE(truth->extent_m, 9.0);
+  EXPECT_GT(truth->occupied_voxels, points.size());
+
+  // A truth.json written before the centroid was recorded gets it measured from the maps.
+  const fs::path old_dir = *out_ / "old_truth";
+  fs::create_directories(old_dir);
+  for (const char* file : {"scene.bt", "model.bt"}) fs::copy_file(dir / file, old_dir / file);
+  json old = json::parse(*ReadTextFile((dir / "truth.json").string()));
+  old.erase("model_centroid");
+  old.erase("extent_m");
+  ASSERT_TRUE(WriteTextFile((old_dir / "truth.json").string(), old.dump()).ok());
+  auto measured = LoadScenarioTruth(old_dir.string());
+  ASSERT_TRUE(measured.ok()) << measured.status();
+  EXPECT_LT((measured->centroid_model - truth->centroid_model).norm(), 1e-9);
+  EXPECT_DOUBLE_EQ(measured->extent_m, truth->extent_m);
+}
+
+// The rows of a result CSV by column name (the fields written here hold no commas).
+std::vector<std::map<std::string, std::string>> ReadCsv(const fs::path& path) {
+  std::istringstream in(*ReadTextFile(path.string()));
+  std::string line;
+  std::vector<std::string> header;
+  std::vector<std::map<std::string, std::string>> rows;
+  while (std::getline(in, line)) {
+    std::vector<std::string> fields;
+    std::istringstream cells(line);
+    for (std::string cell; std::getline(cells, cell, ',');) fields.push_back(cell);
+    if (header.empty()) {
+      header = fields;
+      continue;
+    }
+    std::map<std::string, std::string> row;
+    for (size_t i = 0; i < header.size() && i < fields.size(); ++i) row[header[i]] = fields[i];
+    rows.push_back(row);
+  }
+  return rows;
+}
+
+json AnswerLine(const std::string& scenario, const std::string& param_set, bool reported,
+                const alignment::Transform& T_est) {
+  return {{"runner", "peer"},
+          {"param_set", param_set},
+          {"method", "hand"},
+          {"scenario", scenario},
+          {"reported_match", reported},
+          {"time_s", 1.5},
+          {"T_est", TransformToJson(T_est)}};
+}
+
+TEST_F(BenchGenerator, ScoreToolJudgesAnswersAtTheModelCentroid) {
+  auto first = LoadScenarioTruth((*out_ / "geb079_mini_yaw30").string());
+  auto second = LoadScenarioTruth((*out_ / "geb079_mini_yaw140_noisy").string());
+  ASSERT_TRUE(first.ok() && second.ok());
+  // Right answer; the truth turned 2 deg about the model centroid (a wrong pose); no answer.
+  alignment::Transform turned = second->T_scene_model;
+  turned.translate(second->centroid_model);
+  turned.rotate(Eigen::AngleAxisd(2.0 * M_PI / 180.0, Eigen::Vector3d::UnitZ()));
+  turned.translate(-second->centroid_model);
+  const std::string answers =
+      AnswerLine("geb079_mini_yaw30", "a", true, first->T_scene_model).dump() + "\n" +
+      AnswerLine("geb079_mini_yaw140_noisy", "a", true, turned).dump() + "\n" +
+      AnswerLine("geb079_mini_yaw30", "b", false, first->T_scene_model).dump() + "\n";
+  const fs::path answers_path = *out_ / "answers.jsonl";
+  ASSERT_TRUE(WriteTextFile(answers_path.string(), answers).ok());
+  const fs::path prefix = *out_ / "scored";
+  const std::string command = std::string(ATLAS_BENCH_SCORE_EXE) + " --scenarios " +
+                              out_->string() + " --answers " + answers_path.string() + " --out " +
+                              prefix.string() + " > /dev/null";
+  ASSERT_EQ(std::system(command.c_str()), 0) << command;
+
+  const auto rows = ReadCsv(prefix.string() + ".csv");
+  ASSERT_EQ(rows.size(), 3u);
+  EXPECT_EQ(rows[0].at("runner"), "peer");
+  EXPECT_EQ(rows[0].at("success"), "1");
+  EXPECT_LT(std::stod(rows[0].at("centroid_err_m")), 1e-6);
+  EXPECT_EQ(rows[1].at("success"), "0");
+  EXPECT_EQ(rows[1].at("false_accept_wrong_pose"), "1");
+  EXPECT_NEAR(std::stod(rows[1].at("rot_err_deg")), 2.0, 1e-4);
+  EXPECT_LT(std::stod(rows[1].at("centroid_err_m")), 1e-6);  // turned about it
+  EXPECT_EQ(rows[2].at("success"), "0");
+  EXPECT_EQ(rows[2].at("pose_ok"), "1");  // right pose, but no match reported
+  EXPECT_DOUBLE_EQ(std::stod(rows[2].at("trans_tol_m")), 0.16);
+  const auto summary = ReadCsv(prefix.string() + ".summary.csv");
+  ASSERT_EQ(summary.size(), 2u);  // sets a and b
+  EXPECT_EQ(summary[0].at("successes"), "1");
+
+  // An answer for a scenario that was never generated is an error, not a row.
+  ASSERT_TRUE(
+      WriteTextFile(answers_path.string(), AnswerLine("missing", "a", true, turned).dump() + "\n")
+          .ok());
+  EXPECT_NE(std::system(command.c_str()), 0);
 }
 
 }  // namespace

@@ -5,11 +5,18 @@
 
 namespace atlas::bench {
 
+double TranslationErrorAt(const alignment::Transform& estimate, const alignment::Transform& truth,
+                          const Eigen::Vector3d& point_model) {
+  return (estimate * point_model - truth * point_model).norm();
+}
+
 PoseErrors ComputePoseErrors(const alignment::Transform& estimate,
-                             const alignment::Transform& truth) {
+                             const alignment::Transform& truth,
+                             const Eigen::Vector3d& centroid_model) {
   PoseErrors errors;
   errors.rotation_deg = alignment::RotationErrorDeg(estimate, truth);
   errors.translation_m = alignment::TranslationError(estimate, truth);
+  errors.centroid_translation_m = TranslationErrorAt(estimate, truth, centroid_model);
   errors.t_err = alignment::ThesisTErr(estimate, truth);
   return errors;
 }
@@ -19,7 +26,7 @@ double TranslationTolerance(double resolution_m) { return std::max(0.1, 2.0 * re
 bool PoseWithinTolerance(const PoseErrors& errors, double resolution_m) {
   // NaN errors (a broken estimate) fail both comparisons, so they never count as right.
   return errors.rotation_deg <= kRotationToleranceDeg &&
-         errors.translation_m <= TranslationTolerance(resolution_m);
+         errors.centroid_translation_m <= TranslationTolerance(resolution_m);
 }
 
 Verdict Judge(bool overlapping, bool reported_match, const PoseErrors& errors,

@@ -1,5 +1,6 @@
 #include "map_agreement.h"
 
+#include "bench_metrics.h"
 #include "bench_octree_io.h"
 
 namespace atlas::bench {
@@ -23,7 +24,7 @@ PlacementError PlacementErrorAt(const alignment::Transform& T_a_s_estimate,
                                 const Eigen::Vector3d& point_s) {
   PlacementError error;
   error.rotation_deg = alignment::RotationErrorDeg(T_a_s_estimate, T_a_s_truth);
-  error.translation_m = (T_a_s_estimate * point_s - T_a_s_truth * point_s).norm();
+  error.translation_m = TranslationErrorAt(T_a_s_estimate, T_a_s_truth, point_s);
   return error;
 }
 

@@ -4,6 +4,7 @@
 #include <chrono>
 #include <cmath>
 #include <filesystem>
+#include <limits>
 
 #include "bench_octree_io.h"
 #include "bench_rng.h"
@@ -324,6 +325,28 @@ double KnownBoxOverlap(const octomap::OcTree& src, const alignment::Box& scene_b
   return v_scene + v_model <= 0.0 ? 0.0 : v_both / (v_scene + v_model);
 }
 
+PairGeometry MeasurePairGeometry(const octomap::OcTree& scene, const octomap::OcTree& model,
+                                 const alignment::Transform& T_scene_model) {
+  PairGeometry geometry;
+  Eigen::Vector3d lo = Eigen::Vector3d::Constant(std::numeric_limits<double>::infinity());
+  Eigen::Vector3d hi = -lo;
+  for (const Eigen::Vector3d& p : OccupiedVoxelCentres(scene)) {
+    lo = lo.cwiseMin(p);
+    hi = hi.cwiseMax(p);
+  }
+  const std::vector<Eigen::Vector3d> model_points = OccupiedVoxelCentres(model);
+  for (const Eigen::Vector3d& q : model_points) {
+    geometry.centroid_model += q;
+    const Eigen::Vector3d p = T_scene_model * q;
+    lo = lo.cwiseMin(p);
+    hi = hi.cwiseMax(p);
+  }
+  if (!model_points.empty()) geometry.centroid_model /= static_cast<double>(model_points.size());
+  if ((lo.array() <= hi.array()).all())
+    geometry.extent_m = std::max(hi.x() - lo.x(), hi.y() - lo.y());
+  return geometry;
+}
+
 absl::Status GenerateScenario(const ScenarioSpec& spec, const std::string& suite_name,
                               const std::string& data_dir, const std::string& out_dir, bool dry_run,
                               json* truth) {
@@ -424,6 +447,10 @@ absl::Status GenerateScenario(const ScenarioSpec& spec, const std::string& suite
                          {"v_overlap", same_source ? overlap.v_overlap : 0}};
   j["scene_occupied"] = overlap.v_scene;
   j["model_occupied"] = overlap.v_model;
+  const PairGeometry geometry = MeasurePairGeometry(*scene, *model, T_scene_model);
+  j["model_centroid"] = {geometry.centroid_model.x(), geometry.centroid_model.y(),
+                         geometry.centroid_model.z()};
+  j["extent_m"] = geometry.extent_m;
   if (!dry_run) {
     std::error_code ec;
     fs::create_directories(out_dir, ec);

@@ -124,6 +124,17 @@ OverlapStats CleanOverlap(const octomap::OcTree& src, const alignment::Box& scen
 double KnownBoxOverlap(const octomap::OcTree& src, const alignment::Box& scene_box,
                        const alignment::Box& model_box);
 
+// Where a pair's data lies, recorded in truth.json: the point the pose error is judged at, and
+// the pair's size for the time-against-size sweep.
+struct PairGeometry {
+  Eigen::Vector3d centroid_model = Eigen::Vector3d::Zero();  // mean occupied voxel centre of the
+                                                             // model, model frame, metres
+  double extent_m = 0.0;  // larger horizontal side of the bounding box of both maps' occupied
+                          // voxels in the scene frame (the model moved by the truth), metres
+};
+PairGeometry MeasurePairGeometry(const octomap::OcTree& scene, const octomap::OcTree& model,
+                                 const alignment::Transform& T_scene_model);
+
 // Writes <out_dir>/{scene.bt, model.bt, scene.ply, model.ply, truth.json} for one scenario;
 // on success `truth` holds what truth.json holds. With dry_run only the overlaps are computed.
 absl::Status GenerateScenario(const ScenarioSpec& spec, const std::string& suite_name,

@@ -5,19 +5,19 @@
       [--voxel-factor 2.5] [--fitness 0.3] [--threads 2] [--out PREFIX]
 
 Reads DIR/<scenario>/{scene.ply, model.ply, truth.json} (the occupied voxel centres written by
-atlas_bench_scenarios, so no OctoMap reader is needed here) and writes PREFIX.csv / PREFIX.json
-with the columns of atlas_bench_align. Open3D has no "no match" answer: reported_match is
-ICP fitness >= --fitness, as the CSV's notes column says.
+atlas_bench_scenarios, so no OctoMap reader is needed here) and writes its raw answers to
+PREFIX.answers.jsonl, one JSON object per scenario (the format of
+test/bench/harness/bench_scoring.h), line by line so an interrupted run keeps what it measured.
+It does not judge them: `atlas_bench_score --scenarios DIR --answers PREFIX.answers.jsonl --out
+PREFIX` scores them with the harness's one rule into the columns of atlas_bench_align
+(deploy/bench_align.sh does it). Open3D has no "no match" answer: reported_match is ICP
+fitness >= --fitness, as the notes say.
 """
 import argparse
 import json
 import os
 import re
-import sys
 import time
-
-HERE = os.path.dirname(os.path.abspath(__file__))
-sys.path.insert(0, HERE)
 
 
 def parse_args():
@@ -32,19 +32,15 @@ def parse_args():
     p.add_argument("--ransac-iterations", type=int, default=100000)
     p.add_argument("--threads", type=int, default=2, help="OpenMP threads for Open3D")
     p.add_argument("--seed", type=int, default=1)
-    p.add_argument("--out", default="peer", help="output prefix (PREFIX.csv, PREFIX.json)")
+    p.add_argument("--out", default="peer", help="output prefix (PREFIX.answers.jsonl)")
     return p.parse_args()
 
 
 ARGS = parse_args()
 os.environ["OMP_NUM_THREADS"] = str(ARGS.threads)  # before Open3D loads its OpenMP runtime
 
-import csv  # noqa: E402
-
 import numpy as np  # noqa: E402
 import open3d as o3d  # noqa: E402
-
-import bench_common  # noqa: E402
 
 reg = o3d.pipelines.registration
 
@@ -95,89 +91,54 @@ def scenario_names():
     return [n for n in names if pattern.search(n)]
 
 
+def answer(name, notes):
+    """Aligns one scenario and returns the raw answer (a dict of bench_scoring.h's format)."""
+    d = os.path.join(ARGS.scenarios, name)
+    with open(os.path.join(d, "truth.json")) as f:
+        resolution = float(json.load(f)["resolution"])
+    scene = o3d.io.read_point_cloud(os.path.join(d, "scene.ply"))
+    model = o3d.io.read_point_cloud(os.path.join(d, "model.ply"))
+    start = time.perf_counter()
+    cpu_start = time.process_time()
+    try:
+        T_est, fitness, rmse, stages, reason = align(scene, model, resolution)
+    except Exception as e:  # a failed peer run is an answer, not a crash
+        T_est, fitness, rmse, stages, reason = np.eye(4), 0.0, 0.0, [], "exception: %s" % e
+    seconds = time.perf_counter() - start
+    cpu_seconds = time.process_time() - cpu_start
+    reported = fitness >= ARGS.fitness
+    if not reported and not reason:
+        reason = "fitness %.3f below %.2f" % (fitness, ARGS.fitness)
+    return {
+        "runner": "peer", "param_set": "open3d", "method": "open3d_fpfh_ransac_icp",
+        "scenario": name, "reported_match": bool(reported),
+        "T_est": [float(v) for v in T_est.reshape(-1)], "time_s": seconds, "cpu_s": cpu_seconds,
+        "stages": ";".join("%s=%.4g" % s for s in stages),
+        "scores": "fitness=%.5g;inlier_rmse=%.5g" % (fitness, rmse), "reason": reason,
+        "notes": notes,
+    }
+
+
 def main():
     if hasattr(o3d.utility, "random"):
         o3d.utility.random.seed(ARGS.seed)
     o3d.utility.set_verbosity_level(o3d.utility.VerbosityLevel.Error)
-    notes = ("reported_match = ICP fitness >= %.2f (Open3D has no no-match answer); "
+    notes = ("Open3D %s; reported_match = ICP fitness >= %.2f (Open3D has no no-match answer); "
              "voxel %.1f x resolution, FPFH radius 5 voxels, RANSAC mutual filter + edge/"
-             "distance checkers, point-to-plane ICP" % (ARGS.fitness, ARGS.voxel_factor))
-    rows = []
-    out_csv = open(ARGS.out + ".csv", "w", newline="")
-    writer = csv.DictWriter(out_csv, fieldnames=bench_common.COLUMNS)
-    writer.writeheader()
-    print("%-34s %5s %6s %5s %8s %8s %7s %7s %s" % ("scenario", "r", "match", "ok", "rot_deg",
-                                                     "trans_m", "T_err", "time_s", "fitness"))
-    for name in scenario_names():
-        d = os.path.join(ARGS.scenarios, name)
-        with open(os.path.join(d, "truth.json")) as f:
-            truth = json.load(f)
-        T_true = np.array(truth["T_scene_model"], dtype=float).reshape(4, 4)
-        res = float(truth["resolution"])
-        scene = o3d.io.read_point_cloud(os.path.join(d, "scene.ply"))
-        model = o3d.io.read_point_cloud(os.path.join(d, "model.ply"))
-        start = time.perf_counter()
-        cpu_start = time.process_time()
-        try:
-            T_est, fitness, rmse, stages, reason = align(scene, model, res)
-        except Exception as e:  # a failed peer run is a row, not a crash
-            T_est, fitness, rmse, stages, reason = np.eye(4), 0.0, 0.0, [], "exception: %s" % e
-        seconds = time.perf_counter() - start
-        cpu_seconds = time.process_time() - cpu_start
-        reported = fitness >= ARGS.fitness
-        if not reported and not reason:
-            reason = "fitness %.3f below %.2f" % (fitness, ARGS.fitness)
-        rot, trans, t_err = bench_common.pose_errors(T_est, T_true)
-        verdict = bench_common.judge(truth["overlapping"], reported, rot, trans, res)
-        row = {
-            "runner": "peer", "param_set": "open3d", "method": "open3d_fpfh_ransac_icp",
-            "scenario": name, "map": truth.get("map", ""), "kind": truth.get("kind", ""),
-            "tags": ";".join(truth.get("tags", [])), "resolution": res,
-            "overlapping": int(truth["overlapping"]), "overlap": truth.get("overlap", 0.0),
-            "noise_sigma": truth.get("noise_sigma", 0.0), "dropout": truth.get("dropout", 0.0),
-            "yaw_deg": truth["move"]["rpy_deg"][2], "reported_match": int(reported),
-            "pose_ok": int(verdict["pose_ok"]), "success": int(verdict["success"]),
-            "false_accept_nomatch": int(verdict["false_accept_nomatch"]),
-            "false_accept_wrong_pose": int(verdict["false_accept_wrong_pose"]),
-            "rot_err_deg": "%.6g" % rot, "trans_err_m": "%.6g" % trans, "t_err": "%.6g" % t_err,
-            "time_s": "%.6g" % seconds, "cpu_s": "%.6g" % cpu_seconds,
-            "stages": ";".join("%s=%.4g" % s for s in stages),
-            "scores": "fitness=%.5g;inlier_rmse=%.5g" % (fitness, rmse), "reason": reason,
-            "T_est": " ".join("%.9g" % v for v in T_est.reshape(-1)), "notes": notes,
-        }
-        rows.append(row)
-        v = ("success" if verdict["success"] else
-             "FALSE ACCEPT (no-match pair)" if verdict["false_accept_nomatch"] else
-             "FALSE ACCEPT (wrong pose)" if verdict["false_accept_wrong_pose"] else
-             "correct reject" if not truth["overlapping"] else "missed")
-        print("%-34s %5.3f %6s %5s %8.3f %8.3f %7.3f %7.2f %.3f %s  [%s, cpu %.1f s]" % (
-            name, row["overlap"], "yes" if reported else "no",
-            "yes" if verdict["pose_ok"] else "no", rot, trans, t_err, seconds, fitness, v,
-            row["stages"], cpu_seconds), flush=True)
-        writer.writerow(row)  # row by row, so an interrupted run keeps what it measured
-        out_csv.flush()
-
-    out_csv.close()
-    summary = bench_common.summarize(bench_common.read_rows(ARGS.out + ".csv"))
-    summary["param_set"] = "open3d"
-    with open(ARGS.out + ".json", "w") as f:
-        json.dump({"runner": "peer", "command": " ".join(sys.argv), "notes": notes,
-                   "open3d_version": o3d.__version__, "summary": [summary], "rows": rows}, f,
-                  indent=2)
-    keys = ["scenarios", "overlapping", "successes", "success_rate", "pose_ok", "non_overlapping",
-            "correct_rejects", "false_accept_nomatch", "false_accept_wrong_pose",
-            "median_time_s", "p90_time_s", "total_time_s"]
-    with open(ARGS.out + ".summary.csv", "w", newline="") as f:
-        w = csv.writer(f)
-        w.writerow(["runner", "param_set"] + keys)
-        w.writerow(["peer", "open3d"] + [summary[k] for k in keys])
-    print("\nsuccess %d/%d (rate %.3f), pose_ok %d, false accepts: no-match %d/%d, wrong pose "
-          "%d; median %.2f s, p90 %.2f s" % (
-              summary["successes"], summary["overlapping"], summary["success_rate"],
-              summary["pose_ok"], summary["false_accept_nomatch"], summary["non_overlapping"],
-              summary["false_accept_wrong_pose"], summary["median_time_s"],
-              summary["p90_time_s"]))
-    print("wrote %s.csv and %s.json" % (ARGS.out, ARGS.out))
+             "distance checkers, point-to-plane ICP" % (o3d.__version__, ARGS.fitness,
+                                                        ARGS.voxel_factor))
+    path = ARGS.out + ".answers.jsonl"
+    print("%-34s %6s %7s %8s  %s" % ("scenario", "match", "time_s", "fitness", "stages"))
+    with open(path, "w") as out:
+        for name in scenario_names():
+            a = answer(name, notes)
+            out.write(json.dumps(a) + "\n")  # line by line: an interrupted run keeps its answers
+            out.flush()
+            print("%-34s %6s %7.2f %8s  [%s, cpu %.1f s] %s" % (
+                name, "yes" if a["reported_match"] else "no", a["time_s"],
+                a["scores"].split(";")[0].split("=")[1], a["stages"], a["cpu_s"], a["reason"]),
+                flush=True)
+    print("wrote %s (score it with atlas_bench_score)" % path)
 
 
 if __name__ == "__main__":
