@@ -6,11 +6,15 @@
 #   ours.{csv,json,log}    atlas_bench_align results
 #   peer.answers.jsonl     the peer's raw answers; peer.{csv,json} as scored by atlas_bench_score
 #   summary.md             side-by-side summary           plot.png  error and time vs overlap
+#   size_sweep.png         time against map extent (the size_sweep suite)
 #
-# usage: deploy/bench_align.sh [--suite public|smoke|holdout|PATH.json]
-#                              [--method NAME] [--budget S] [--threads N]
+# usage: deploy/bench_align.sh [--suite public|smoke|holdout|size_sweep|fresh|PATH.json]
+#                              [--seed N] [--method NAME] [--budget S] [--threads N]
 #                              [--params SETS.json] [--filter REGEX] [--no-peer] [--no-ours]
 #                              [--regenerate]
+# --suite fresh --seed N runs test/bench/suites/fresh_N.json, written first by
+# make_suites.py --fresh N (overlaps checked with atlas_bench_scenarios --dry-run) when missing.
+# --suite size_sweep runs with --budget 600 unless given: its times are of the whole pipeline.
 # Environment: ATLAS_BUILD_DIR (default <repo>/build), ATLAS_JOBS (default 2).
 set -euo pipefail
 repo="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
@@ -18,11 +22,12 @@ build_dir="${ATLAS_BUILD_DIR:-$repo/build}"
 jobs="${ATLAS_JOBS:-2}"
 out="$PWD/out/bench"
 cmdline="deploy/bench_align.sh $*"
-suite="public" method="" budget="" threads="2" params="" filter=".*"
+suite="public" seed="" method="" budget="" threads="2" params="" filter=".*"
 run_peer=1 run_ours=1 regenerate=0
 while (($#)); do
   case "$1" in
     --suite) suite="$2"; shift 2 ;;
+    --seed) seed="$2"; shift 2 ;;
     --method) method="$2"; shift 2 ;;
     --budget) budget="$2"; shift 2 ;;
     --threads) threads="$2"; shift 2 ;;
@@ -31,15 +36,20 @@ while (($#)); do
     --no-peer) run_peer=0; shift ;;
     --no-ours) run_ours=0; shift ;;
     --regenerate) regenerate=1; shift ;;
-    -h|--help) sed -n '2,15p' "${BASH_SOURCE[0]}"; exit 0 ;;
+    -h|--help) sed -n '2,19p' "${BASH_SOURCE[0]}"; exit 0 ;;
     *) echo "bench_align: unknown argument $1" >&2; exit 2 ;;
   esac
 done
 suites_dir="$repo/test/bench/suites"
 case "$suite" in
-  public|smoke|holdout) suite_file="$suites_dir/$suite.json" ;;
+  public|smoke|holdout|size_sweep) suite_file="$suites_dir/$suite.json" ;;
+  fresh)
+    [[ "$seed" =~ ^[0-9]+$ ]] || { echo "bench_align: --suite fresh needs --seed N" >&2; exit 2; }
+    suite_file="$suites_dir/fresh_$seed.json" ;;
   *) suite_file="$(cd "$(dirname "$suite")" && pwd)/$(basename "$suite")" ;;
 esac
+# A pair cut short by the time budget would time the budget, not the map size.
+[[ "$suite" == size_sweep && -z "$budget" ]] && budget=600
 python=/usr/bin/python3
 peer_dir="$repo/test/bench/peer"
 
@@ -52,6 +62,11 @@ targets=(atlas_bench_scenarios)
 ((run_peer)) && targets+=(atlas_bench_score)
 cmake --build "$build_dir" --target "${targets[@]}" -j "$jobs"
 bin="$build_dir/test/bench/harness"
+
+if [[ "$suite" == fresh && ! -f "$suite_file" ]]; then
+  echo "== writing $suite_file"
+  "$python" "$suites_dir/make_suites.py" --fresh "$seed" --check "$bin/atlas_bench_scenarios"
+fi
 [[ -f "$suite_file" ]] || { echo "bench_align: no suite $suite_file" >&2; exit 2; }
 
 mkdir -p "$out"
@@ -62,6 +77,8 @@ stamp="$scenarios/.generated-$(basename "$suite_file" .json)"
 if ((regenerate)) || [[ "$filter" != ".*" || ! -f "$stamp" || "$suite_file" -nt "$stamp" ]]; then
   echo "== generating $(basename "$suite_file") into $scenarios"
   "$bin/atlas_bench_scenarios" --suite "$suite_file" --out "$scenarios" --filter "$filter"
+  # Fresh suites of different seeds share scenario names: writing one spoils the others.
+  if [[ "$(basename "$suite_file")" == fresh_* ]]; then rm -f "$scenarios"/.generated-fresh_*; fi
   [[ "$filter" == ".*" ]] && touch "$stamp"
 fi
 
@@ -89,6 +106,7 @@ csvs=()
 ((run_peer)) && csvs+=(--peer "$out/peer.csv")
 "$python" "$peer_dir/summarize.py" "${csvs[@]}" \
   --command "$cmdline" > "$out/summary.md"
-"$python" "$peer_dir/plot.py" "${csvs[@]}" --out "$out/plot.png"
+"$python" "$peer_dir/plot.py" "${csvs[@]}" --out "$out/plot.png" \
+  --sweep-out "$out/size_sweep.png"
 echo "== wrote $out/summary.md and $out/plot.png"
 sed -n '/^| /,/^$/p' "$out/summary.md" | head -22
