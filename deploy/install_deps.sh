@@ -11,6 +11,7 @@ packages=(
   libsqlite3-dev graphviz libgraphviz-dev zlib1g-dev libpng-dev
   libcli11-dev libspdlog-dev nlohmann-json3-dev libyaml-cpp-dev
   libssl-dev openssl libceres-dev
+  libpq-dev postgresql
 )
 # Benchmarks also compare against Open3D (the peer) and plot results.
 if [[ "${ATLAS_WITH_BENCH_DEPS:-0}" == "1" ]]; then

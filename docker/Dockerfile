@@ -11,7 +11,7 @@ RUN apt-get update && DEBIAN_FRONTEND=noninteractive apt-get install -y --no-ins
       liboctomap-dev libpcl-dev libeigen3-dev libboost-dev \
       libgrpc++-dev protobuf-compiler-grpc libprotobuf-dev protobuf-compiler \
       libsqlite3-dev libgraphviz-dev libcli11-dev libspdlog-dev nlohmann-json3-dev \
-      libyaml-cpp-dev zlib1g-dev libpng-dev libssl-dev \
+      libyaml-cpp-dev zlib1g-dev libpng-dev libssl-dev libpq-dev \
     && rm -rf /var/lib/apt/lists/*
 WORKDIR /src
 COPY . .
@@ -22,7 +22,7 @@ FROM debian:12-slim AS runtime
 # Runtime libraries only (the -dev packages stay in the build stage).
 RUN apt-get update && DEBIAN_FRONTEND=noninteractive apt-get install -y --no-install-recommends \
       liboctomap1.9 libgrpc++1.51 libprotobuf32 libsqlite3-0 libgvc6 libspdlog1.10 \
-      libyaml-cpp0.7 zlib1g libpng16-16 libssl3 \
+      libyaml-cpp0.7 zlib1g libpng16-16 libssl3 libpq5 \
       libpcl-common1.13 libpcl-features1.13 libpcl-filters1.13 libpcl-kdtree1.13 \
       libpcl-keypoints1.13 libpcl-registration1.13 libpcl-sample-consensus1.13 \
       libpcl-search1.13 libpcl-segmentation1.13 libgomp1 \

@@ -1,23 +1,25 @@
-// AtlasDb: opening, submaps, deletes, anchor pins, backup and counts. Edges are in
+// SqliteAtlasDb: opening, submaps, deletes, anchor pins, backup and counts. Edges are in
 // atlas_db_edges.cc, jobs in atlas_db_jobs.cc.
 #include "atlas/storage/atlas_db.h"
 
 #include <utility>
 
 #include "anchor_table.h"
-#include "atlas_db_impl.h"
 #include "backup.h"
 #include "clock.h"
 #include "connection.h"
 #include "edge_table.h"
 #include "job_table.h"
 #include "pragmas.h"
+#include "record_rows.h"
 #include "schema.h"
+#include "sqlite_atlas_db.h"
 #include "statement.h"
 #include "status_macros.h"
 #include "str_cat.h"
 #include "submap_table.h"
 #include "validation.h"
+#include "write_checks.h"
 #include "write_scope.h"
 
 namespace atlas::storage {
@@ -25,10 +27,7 @@ namespace atlas::storage {
 using internal::Statement;
 using internal::WriteScope;
 
-AtlasDb::AtlasDb(std::unique_ptr<Impl> impl) : impl_(std::move(impl)) {}
-AtlasDb::~AtlasDb() = default;
-
-absl::StatusOr<std::unique_ptr<AtlasDb>> AtlasDb::Open(const Params& params) {
+absl::StatusOr<std::unique_ptr<AtlasDb>> internal::SqliteAtlasDb::Open(const Params& params) {
   internal::Connection::Params connection_params;
   connection_params.path = params.path;
   connection_params.busy_timeout_ms = params.busy_timeout_ms;
@@ -36,29 +35,24 @@ absl::StatusOr<std::unique_ptr<AtlasDb>> AtlasDb::Open(const Params& params) {
                                  internal::Connection::Open(connection_params));
   ATLAS_STORAGE_RETURN_IF_ERROR(internal::ApplyConnectionPragmas(*connection));
   ATLAS_STORAGE_RETURN_IF_ERROR(internal::MigrateSchema(connection->handle()));
-  return std::unique_ptr<AtlasDb>(new AtlasDb(std::make_unique<Impl>(std::move(connection))));
+  return std::unique_ptr<AtlasDb>(new SqliteAtlasDb(std::move(connection)));
 }
 
-int AtlasDb::SchemaVersion() const {
-  const absl::StatusOr<int> version = internal::ReadSchemaVersion(impl_->db());
+int internal::SqliteAtlasDb::SchemaVersion() const {
+  const absl::StatusOr<int> version = internal::ReadSchemaVersion(handle());
   return version.ok() ? *version : -1;
 }
 
-absl::StatusOr<AtlasDb::Inserted> AtlasDb::InsertSubmapVersion(const SubmapRecord& submap,
-                                                               std::string_view blob,
-                                                               bool queue_job) {
+absl::StatusOr<AtlasDb::Inserted> internal::SqliteAtlasDb::InsertSubmapVersion(
+    const SubmapRecord& submap, std::string_view blob, bool queue_job) {
   ATLAS_STORAGE_RETURN_IF_ERROR(internal::ValidateSubmap(submap));
-  sqlite3* db = impl_->db();
+  sqlite3* db = handle();
   const int64_t now_ms = internal::NowUnixMs();
 
   ATLAS_STORAGE_ASSIGN_OR_RETURN(WriteScope scope, WriteScope::Begin(db));
   ATLAS_STORAGE_ASSIGN_OR_RETURN(const std::optional<std::string> owner,
                                  internal::SelectSubmapOwner(db, submap.submap_id));
-  if (owner && *owner != submap.robot_id) {
-    return absl::AlreadyExistsError(internal::Cat("storage: insert submap '", submap.submap_id,
-                                                  "': the id belongs to robot '", *owner,
-                                                  "', not '", submap.robot_id, "'"));
-  }
+  if (owner && *owner != submap.robot_id) return internal::ForeignSubmapError(submap, *owner);
   Inserted inserted;
   inserted.submap = submap;
   inserted.submap.byte_size = blob.size();
@@ -82,30 +76,32 @@ absl::StatusOr<AtlasDb::Inserted> AtlasDb::InsertSubmapVersion(const SubmapRecor
   return inserted;
 }
 
-absl::StatusOr<SubmapRecord> AtlasDb::GetSubmap(std::string_view submap_id, uint32_t version) {
-  return internal::SelectSubmap(impl_->db(), submap_id, version);
+absl::StatusOr<SubmapRecord> internal::SqliteAtlasDb::GetSubmap(std::string_view submap_id,
+                                                                uint32_t version) {
+  return internal::SelectSubmap(handle(), submap_id, version);
 }
 
-absl::StatusOr<std::string> AtlasDb::GetSubmapBlob(std::string_view submap_id, uint32_t version) {
-  return internal::SelectSubmapBlob(impl_->db(), submap_id, version);
+absl::StatusOr<std::string> internal::SqliteAtlasDb::GetSubmapBlob(std::string_view submap_id,
+                                                                   uint32_t version) {
+  return internal::SelectSubmapBlob(handle(), submap_id, version);
 }
 
-absl::StatusOr<uint64_t> AtlasDb::StoredBlobBytes() { return internal::SumBlobBytes(impl_->db()); }
-
-absl::StatusOr<std::vector<SubmapRecord>> AtlasDb::ListLatestSubmaps(std::string_view robot_id) {
-  return internal::SelectLatestSubmaps(impl_->db(), robot_id);
+absl::StatusOr<uint64_t> internal::SqliteAtlasDb::StoredBlobBytes() {
+  return internal::SumBlobBytes(handle());
 }
 
-absl::StatusOr<AtlasDb::Deleted> AtlasDb::DeleteSubmap(
+absl::StatusOr<std::vector<SubmapRecord>> internal::SqliteAtlasDb::ListLatestSubmaps(
+    std::string_view robot_id) {
+  return internal::SelectLatestSubmaps(handle(), robot_id);
+}
+
+absl::StatusOr<AtlasDb::Deleted> internal::SqliteAtlasDb::DeleteSubmap(
     std::string_view submap_id, const std::function<absl::Status(AtlasDb&)>& relink) {
-  sqlite3* db = impl_->db();
+  sqlite3* db = handle();
   ATLAS_STORAGE_ASSIGN_OR_RETURN(WriteScope scope, WriteScope::Begin(db));
   ATLAS_STORAGE_ASSIGN_OR_RETURN(const uint32_t stored,
                                  internal::CountSubmapVersions(db, submap_id));
-  if (stored == 0) {
-    return absl::NotFoundError(
-        internal::Cat("storage: delete submap '", submap_id, "': submap not found"));
-  }
+  if (stored == 0) return internal::SubmapIdNotFound("delete submap", submap_id);
   Deleted deleted;
   ATLAS_STORAGE_ASSIGN_OR_RETURN(
       deleted.edges, internal::DeleteEdgesTouching(db, submap_id, /*method_prefix=*/""));
@@ -124,37 +120,30 @@ absl::StatusOr<AtlasDb::Deleted> AtlasDb::DeleteSubmap(
   return deleted;
 }
 
-absl::Status AtlasDb::PinAnchor(std::string_view submap_id) {
-  sqlite3* db = impl_->db();
+absl::Status internal::SqliteAtlasDb::PinAnchor(std::string_view submap_id) {
+  sqlite3* db = handle();
   ATLAS_STORAGE_ASSIGN_OR_RETURN(WriteScope scope, WriteScope::Begin(db));
   ATLAS_STORAGE_ASSIGN_OR_RETURN(const uint32_t stored,
                                  internal::CountSubmapVersions(db, submap_id));
-  if (stored == 0) {
-    return absl::NotFoundError(
-        internal::Cat("storage: pin anchor '", submap_id, "': submap not found"));
-  }
+  if (stored == 0) return internal::SubmapIdNotFound("pin anchor", submap_id);
   ATLAS_STORAGE_RETURN_IF_ERROR(internal::UpsertAnchorPin(db, submap_id, internal::NowUnixMs()));
   return scope.Commit();
 }
 
-absl::StatusOr<std::vector<AtlasDb::AnchorPin>> AtlasDb::ListAnchorPins() {
-  return internal::SelectAnchorPins(impl_->db());
+absl::StatusOr<std::vector<AtlasDb::AnchorPin>> internal::SqliteAtlasDb::ListAnchorPins() {
+  return internal::SelectAnchorPins(handle());
 }
 
-absl::StatusOr<AtlasDb::BackupReport> AtlasDb::Backup(const std::string& dest_path) {
-  return Backup(dest_path, BackupParams{});
+absl::StatusOr<AtlasDb::BackupReport> internal::SqliteAtlasDb::Backup(const std::string& dest_path,
+                                                                      const BackupParams& params,
+                                                                      const BackupStop& stop) {
+  return internal::BackupDatabase(handle(), dest_path, params, stop);
 }
 
-absl::StatusOr<AtlasDb::BackupReport> AtlasDb::Backup(const std::string& dest_path,
-                                                      const BackupParams& params,
-                                                      const BackupStop& stop) {
-  return internal::BackupDatabase(impl_->db(), dest_path, params, stop);
-}
-
-absl::StatusOr<AtlasDb::Counts> AtlasDb::CountAll() {
+absl::StatusOr<AtlasDb::Counts> internal::SqliteAtlasDb::CountAll() {
   ATLAS_STORAGE_ASSIGN_OR_RETURN(
       Statement query,
-      Statement::Prepare(impl_->db(),
+      Statement::Prepare(handle(),
                          "SELECT (SELECT COUNT(*) FROM robots), "
                          "(SELECT COUNT(DISTINCT submap_id) FROM submaps), "
                          "(SELECT COUNT(*) FROM submaps), (SELECT COUNT(*) FROM edges), "
@@ -165,15 +154,7 @@ absl::StatusOr<AtlasDb::Counts> AtlasDb::CountAll() {
       .BindInt64(2, static_cast<int>(JobState::kRunning));
   ATLAS_STORAGE_ASSIGN_OR_RETURN(const bool row, query.Step());
   if (!row) return absl::InternalError("storage: count rows: no answer");
-  Counts counts;
-  counts.robots = static_cast<uint64_t>(query.ColumnInt64(0));
-  counts.submaps = static_cast<uint64_t>(query.ColumnInt64(1));
-  counts.versions = static_cast<uint64_t>(query.ColumnInt64(2));
-  counts.edges = static_cast<uint64_t>(query.ColumnInt64(3));
-  counts.jobs_queued = static_cast<uint64_t>(query.ColumnInt64(4));
-  counts.jobs_running = static_cast<uint64_t>(query.ColumnInt64(5));
-  counts.jobs_active = counts.jobs_queued + counts.jobs_running;
-  return counts;
+  return internal::ReadCounts(query);
 }
 
 }  // namespace atlas::storage

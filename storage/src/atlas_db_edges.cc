@@ -1,15 +1,16 @@
-// AtlasDb: edges, their statuses and pins, and the commit of an alignment job's edges.
+// SqliteAtlasDb: edges, their statuses and pins, and the commit of an alignment job's edges.
 #include <string>
 #include <utility>
 
 #include "atlas/storage/atlas_db.h"
-#include "atlas_db_impl.h"
 #include "clock.h"
 #include "edge_table.h"
+#include "sqlite_atlas_db.h"
 #include "status_macros.h"
 #include "str_cat.h"
 #include "submap_table.h"
 #include "validation.h"
+#include "write_checks.h"
 #include "write_scope.h"
 
 namespace atlas::storage {
@@ -26,34 +27,19 @@ absl::StatusOr<uint32_t> ResolveEnd(sqlite3* db, const std::string& submap_id, u
   if (version == 0) {
     ATLAS_STORAGE_ASSIGN_OR_RETURN(const uint32_t latest,
                                    internal::SelectLatestVersion(db, submap_id));
-    if (latest == 0) {
-      return absl::NotFoundError(Cat("storage: ", what, ": submap '", submap_id, "' not found"));
-    }
+    if (latest == 0) return internal::EdgeEndNotFound(what, submap_id, 0);
     return latest;
   }
   ATLAS_STORAGE_ASSIGN_OR_RETURN(const bool stored,
                                  internal::SubmapVersionExists(db, submap_id, version));
-  if (!stored) {
-    return absl::NotFoundError(
-        Cat("storage: ", what, ": submap '", submap_id, "' version ", version, " not found"));
-  }
+  if (!stored) return internal::EdgeEndNotFound(what, submap_id, version);
   return version;
 }
 
 absl::Status CheckEdgeExists(sqlite3* db, int64_t edge_id, std::string_view what) {
   ATLAS_STORAGE_ASSIGN_OR_RETURN(const bool stored, internal::EdgeExists(db, edge_id));
-  if (!stored) return absl::NotFoundError(Cat("storage: ", what, ": edge ", edge_id, " not found"));
+  if (!stored) return internal::EdgeNotFoundError(what, edge_id);
   return absl::OkStatus();
-}
-
-std::string InsertName(const EdgeRecord& edge) {
-  return Cat("insert edge '", edge.from_submap_id, "' -> '", edge.to_submap_id, "'");
-}
-
-// Field checks that need no database: run before a write unit begins.
-absl::Status ValidateNewEdge(const EdgeRecord& edge) {
-  ATLAS_STORAGE_RETURN_IF_ERROR(internal::ValidateEdge(edge));
-  return internal::ValidateSupersededBy(InsertName(edge), 0, edge.status, edge.superseded_by);
 }
 
 // Inside a write unit: resolves the end versions (0 = latest), checks that both ends and a
@@ -61,7 +47,7 @@ absl::Status ValidateNewEdge(const EdgeRecord& edge) {
 // here rather than by foreign keys: DeleteSubmap removes a submap's edges itself, and a
 // superseded edge may outlive its replacement.
 absl::StatusOr<EdgeRecord> StoreEdge(sqlite3* db, EdgeRecord edge, int64_t now_ms) {
-  const std::string what = InsertName(edge);
+  const std::string what = internal::InsertName(edge);
   ATLAS_STORAGE_ASSIGN_OR_RETURN(edge.from_version,
                                  ResolveEnd(db, edge.from_submap_id, edge.from_version, what));
   ATLAS_STORAGE_ASSIGN_OR_RETURN(edge.to_version,
@@ -74,105 +60,63 @@ absl::StatusOr<EdgeRecord> StoreEdge(sqlite3* db, EdgeRecord edge, int64_t now_m
   return edge;
 }
 
-std::string StatusChangeName(int64_t edge_id) {
-  return Cat("commit edges: set status of edge ", edge_id);
-}
-
-absl::Status ValidateStatusChange(const AtlasDb::EdgeCommit::StatusChange& change,
-                                  size_t insert_count) {
-  const std::string what = StatusChangeName(change.edge_id);
-  if (!internal::IsKnownEdgeStatus(change.status)) {
-    return absl::InvalidArgumentError(
-        Cat("storage: ", what, ": unknown status ", static_cast<int>(change.status)));
-  }
-  const int index = change.superseded_by_insert;
-  if (index < -1 || (index >= 0 && static_cast<size_t>(index) >= insert_count)) {
-    return absl::InvalidArgumentError(Cat("storage: ", what, ": superseded_by_insert ", index,
-                                          " is not an index into the ", insert_count, " inserts"));
-  }
-  if (index < 0) {
-    return internal::ValidateSupersededBy(what, change.edge_id, change.status,
-                                          change.superseded_by);
-  }
-  if (change.status != EdgeStatus::kSuperseded || change.superseded_by != 0) {
-    return absl::InvalidArgumentError(
-        Cat("storage: ", what,
-            ": superseded_by_insert is for a superseded status without superseded_by"));
-  }
-  return absl::OkStatus();
-}
-
-absl::Status ValidateCommit(const AtlasDb::EdgeCommit& commit) {
-  for (const EdgeRecord& edge : commit.insert) ATLAS_STORAGE_RETURN_IF_ERROR(ValidateNewEdge(edge));
-  for (const AtlasDb::EdgeCommit::StatusChange& change : commit.status_changes) {
-    ATLAS_STORAGE_RETURN_IF_ERROR(ValidateStatusChange(change, commit.insert.size()));
-  }
-  return absl::OkStatus();
-}
-
 // ABORTED naming the first submap whose latest version is not the expected one.
 absl::Status CheckStillLatest(sqlite3* db,
                               const std::vector<std::pair<std::string, uint32_t>>& expected) {
   for (const auto& [submap_id, version] : expected) {
     ATLAS_STORAGE_ASSIGN_OR_RETURN(const uint32_t latest,
                                    internal::SelectLatestVersion(db, submap_id));
-    if (latest == version) continue;
-    const std::string now =
-        latest == 0 ? std::string("was deleted") : Cat("is at version ", latest);
-    return absl::AbortedError(Cat("storage: commit edges: submap '", submap_id, "' ", now,
-                                  ", not version ", version,
-                                  " as the job saw it; nothing was written"));
+    if (latest != version) return internal::StaleVersionError(submap_id, latest, version);
   }
   return absl::OkStatus();
 }
 
 }  // namespace
 
-absl::StatusOr<EdgeRecord> AtlasDb::InsertEdge(const EdgeRecord& edge) {
-  ATLAS_STORAGE_RETURN_IF_ERROR(ValidateNewEdge(edge));
-  sqlite3* db = impl_->db();
+absl::StatusOr<EdgeRecord> internal::SqliteAtlasDb::InsertEdge(const EdgeRecord& edge) {
+  ATLAS_STORAGE_RETURN_IF_ERROR(internal::ValidateNewEdge(edge));
+  sqlite3* db = handle();
   ATLAS_STORAGE_ASSIGN_OR_RETURN(WriteScope scope, WriteScope::Begin(db));
   ATLAS_STORAGE_ASSIGN_OR_RETURN(EdgeRecord stored, StoreEdge(db, edge, internal::NowUnixMs()));
   ATLAS_STORAGE_RETURN_IF_ERROR(scope.Commit());
   return stored;
 }
 
-absl::StatusOr<EdgeRecord> AtlasDb::GetEdge(int64_t edge_id) {
-  return internal::SelectEdge(impl_->db(), edge_id);
+absl::StatusOr<EdgeRecord> internal::SqliteAtlasDb::GetEdge(int64_t edge_id) {
+  return internal::SelectEdge(handle(), edge_id);
 }
 
-absl::StatusOr<std::vector<EdgeRecord>> AtlasDb::ListEdges() {
-  return internal::SelectEdges(impl_->db());
+absl::StatusOr<std::vector<EdgeRecord>> internal::SqliteAtlasDb::ListEdges() {
+  return internal::SelectEdges(handle());
 }
 
-absl::StatusOr<std::vector<EdgeRecord>> AtlasDb::ListEdgesOf(std::string_view submap_id) {
-  return internal::SelectEdgesOf(impl_->db(), submap_id);
+absl::StatusOr<std::vector<EdgeRecord>> internal::SqliteAtlasDb::ListEdgesOf(
+    std::string_view submap_id) {
+  return internal::SelectEdgesOf(handle(), submap_id);
 }
 
-absl::Status AtlasDb::SetEdgeStatus(int64_t edge_id, EdgeStatus status, int64_t superseded_by) {
+absl::Status internal::SqliteAtlasDb::SetEdgeStatus(int64_t edge_id, EdgeStatus status,
+                                                    int64_t superseded_by) {
   const std::string what = Cat("set status of edge ", edge_id);
-  if (!internal::IsKnownEdgeStatus(status)) {
-    return absl::InvalidArgumentError(
-        Cat("storage: ", what, ": unknown status ", static_cast<int>(status)));
-  }
   ATLAS_STORAGE_RETURN_IF_ERROR(
-      internal::ValidateSupersededBy(what, edge_id, status, superseded_by));
-  sqlite3* db = impl_->db();
+      internal::ValidateStatusChange(what, status, edge_id, superseded_by));
+  sqlite3* db = handle();
   ATLAS_STORAGE_ASSIGN_OR_RETURN(WriteScope scope, WriteScope::Begin(db));
   if (superseded_by != 0) ATLAS_STORAGE_RETURN_IF_ERROR(CheckEdgeExists(db, superseded_by, what));
   ATLAS_STORAGE_RETURN_IF_ERROR(internal::UpdateEdgeStatus(db, edge_id, status, superseded_by));
   return scope.Commit();
 }
 
-absl::Status AtlasDb::SetEdgePinned(int64_t edge_id, bool pinned) {
-  return internal::UpdateEdgePinned(impl_->db(), edge_id, pinned);
+absl::Status internal::SqliteAtlasDb::SetEdgePinned(int64_t edge_id, bool pinned) {
+  return internal::UpdateEdgePinned(handle(), edge_id, pinned);
 }
 
-absl::StatusOr<std::vector<EdgeRecord>> AtlasDb::ReplaceEdgesOf(
+absl::StatusOr<std::vector<EdgeRecord>> internal::SqliteAtlasDb::ReplaceEdgesOf(
     std::string_view submap_id, const std::vector<std::string>& method_prefixes,
     const std::vector<EdgeRecord>& edges) {
-  for (const EdgeRecord& edge : edges) ATLAS_STORAGE_RETURN_IF_ERROR(ValidateNewEdge(edge));
-  sqlite3* db = impl_->db();
+  for (const EdgeRecord& edge : edges)
+    ATLAS_STORAGE_RETURN_IF_ERROR(internal::ValidateNewEdge(edge));
+  sqlite3* db = handle();
   const int64_t now_ms = internal::NowUnixMs();
   ATLAS_STORAGE_ASSIGN_OR_RETURN(WriteScope scope, WriteScope::Begin(db));
   for (const std::string& prefix : method_prefixes) {
@@ -188,9 +132,10 @@ absl::StatusOr<std::vector<EdgeRecord>> AtlasDb::ReplaceEdgesOf(
   return stored;
 }
 
-absl::StatusOr<std::vector<EdgeRecord>> AtlasDb::CommitEdges(const EdgeCommit& commit) {
-  ATLAS_STORAGE_RETURN_IF_ERROR(ValidateCommit(commit));
-  sqlite3* db = impl_->db();
+absl::StatusOr<std::vector<EdgeRecord>> internal::SqliteAtlasDb::CommitEdges(
+    const EdgeCommit& commit) {
+  ATLAS_STORAGE_RETURN_IF_ERROR(internal::ValidateCommit(commit));
+  sqlite3* db = handle();
   const int64_t now_ms = internal::NowUnixMs();
   ATLAS_STORAGE_ASSIGN_OR_RETURN(WriteScope scope, WriteScope::Begin(db));
   ATLAS_STORAGE_RETURN_IF_ERROR(CheckStillLatest(db, commit.expect_latest));
@@ -212,7 +157,7 @@ absl::StatusOr<std::vector<EdgeRecord>> AtlasDb::CommitEdges(const EdgeCommit& c
       superseded_by = inserted[static_cast<size_t>(change.superseded_by_insert)].edge_id;
     } else if (superseded_by != 0) {
       ATLAS_STORAGE_RETURN_IF_ERROR(
-          CheckEdgeExists(db, superseded_by, StatusChangeName(change.edge_id)));
+          CheckEdgeExists(db, superseded_by, internal::StatusChangeName(change.edge_id)));
     }
     ATLAS_STORAGE_RETURN_IF_ERROR(
         internal::UpdateEdgeStatus(db, change.edge_id, change.status, superseded_by));

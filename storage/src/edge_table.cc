@@ -4,6 +4,7 @@
 #include <utility>
 
 #include "codec.h"
+#include "record_rows.h"
 #include "statement.h"
 #include "status_macros.h"
 #include "str_cat.h"
@@ -17,35 +18,6 @@ constexpr const char* kSelectEdgesWithScores =
     "SELECT e.edge_id, e.from_submap_id, e.from_version, e.to_submap_id, e.to_version, "
     "e.transform, e.information, e.method, e.status, e.pinned, e.superseded_by, e.created_ms, "
     "s.name, s.value_bits FROM edges AS e LEFT JOIN edge_scores AS s ON s.edge_id = e.edge_id ";
-
-absl::StatusOr<EdgeRecord> ReadEdgeColumns(const Statement& row) {
-  EdgeRecord edge;
-  edge.edge_id = row.ColumnInt64(0);
-  edge.from_submap_id = row.ColumnText(1);
-  edge.from_version = static_cast<uint32_t>(row.ColumnInt64(2));
-  edge.to_submap_id = row.ColumnText(3);
-  edge.to_version = static_cast<uint32_t>(row.ColumnInt64(4));
-  const std::optional<Eigen::Matrix4d> transform = DecodeMatrix4d(row.ColumnBlob(5));
-  const std::optional<Information6d> information = DecodeInformation6d(row.ColumnBlob(6));
-  edge.method = row.ColumnText(7);
-  const int64_t status = row.ColumnInt64(8);
-  edge.pinned = row.ColumnInt64(9) != 0;
-  edge.superseded_by = row.ColumnInt64(10);
-  edge.created_unix_ms = row.ColumnInt64(11);
-  const auto damaged = [&](std::string_view why) {
-    return absl::DataLossError(Cat("storage: ", row.what(), ": edge ", edge.edge_id, " ", why));
-  };
-  if (!transform) return damaged("has a malformed transform");
-  if (!information) return damaged("has a malformed information matrix");
-  if (status < static_cast<int>(EdgeStatus::kAccepted) ||
-      status > static_cast<int>(EdgeStatus::kUnverified)) {
-    return damaged(Cat("has unknown status ", status));
-  }
-  edge.T_from_to = *transform;
-  edge.information = *information;
-  edge.status = static_cast<EdgeStatus>(status);
-  return edge;
-}
 
 // Rows come ordered by edge id, one per score (or one with NULL scores for an edge without).
 absl::StatusOr<std::vector<EdgeRecord>> ReadEdgeRows(Statement& query) {

@@ -2,6 +2,7 @@
 
 #include <utility>
 
+#include "record_rows.h"
 #include "statement.h"
 #include "status_macros.h"
 #include "str_cat.h"
@@ -11,32 +12,6 @@ namespace {
 
 constexpr int kQueued = static_cast<int>(JobState::kQueued);
 constexpr int kRunning = static_cast<int>(JobState::kRunning);
-
-// Reads the columns job_id, submap_id, version, state, stage, reason, created_ms, updated_ms,
-// kind.
-absl::StatusOr<JobRecord> ReadJobRow(const Statement& row) {
-  JobRecord job;
-  job.job_id = static_cast<uint64_t>(row.ColumnInt64(0));
-  job.submap_id = row.ColumnText(1);
-  job.version = static_cast<uint32_t>(row.ColumnInt64(2));
-  const int64_t state = row.ColumnInt64(3);
-  job.stage = row.ColumnText(4);
-  job.reason = row.ColumnText(5);
-  job.created_unix_ms = row.ColumnInt64(6);
-  job.updated_unix_ms = row.ColumnInt64(7);
-  const int64_t kind = row.ColumnInt64(8);
-  if (kind < static_cast<int>(JobKind::kUpload) || kind > static_cast<int>(JobKind::kRealign)) {
-    return absl::DataLossError(
-        Cat("storage: ", row.what(), ": job ", job.job_id, " has unknown kind ", kind));
-  }
-  job.kind = static_cast<JobKind>(kind);
-  if (state < static_cast<int>(JobState::kQueued) || state > static_cast<int>(JobState::kFailed)) {
-    return absl::DataLossError(
-        Cat("storage: ", row.what(), ": job ", job.job_id, " has unknown state ", state));
-  }
-  job.state = static_cast<JobState>(state);
-  return job;
-}
 
 }  // namespace
 
@@ -54,15 +29,8 @@ absl::StatusOr<JobRecord> InsertQueuedJob(sqlite3* db, std::string_view submap_i
       .BindInt64(4, now_ms)
       .BindInt64(5, static_cast<int>(kind));
   ATLAS_STORAGE_RETURN_IF_ERROR(insert.Run());
-  JobRecord job;
-  job.job_id = static_cast<uint64_t>(insert.LastInsertRowId());
-  job.kind = kind;
-  job.submap_id = std::string(submap_id);
-  job.version = version;
-  job.state = JobState::kQueued;
-  job.created_unix_ms = now_ms;
-  job.updated_unix_ms = now_ms;
-  return job;
+  return QueuedJob(static_cast<uint64_t>(insert.LastInsertRowId()), submap_id, version, kind,
+                   now_ms);
 }
 
 absl::StatusOr<JobRecord> SelectJob(sqlite3* db, uint64_t job_id) {

@@ -11,6 +11,7 @@
 #include "status_macros.h"
 #include "str_cat.h"
 #include "transaction.h"
+#include "write_checks.h"
 
 namespace atlas::storage::internal {
 namespace {
@@ -19,12 +20,6 @@ static_assert(std::size(kMigrations) == AtlasDb::kSchemaVersion,
               "one migration per schema version");
 static_assert(kMigrations[std::size(kMigrations) - 1].to_version == AtlasDb::kSchemaVersion,
               "the last migration must reach AtlasDb::kSchemaVersion");
-
-absl::Status RefuseNewer(int found) {
-  return absl::FailedPreconditionError(
-      Cat("storage: database schema version ", found, " is newer than this build supports (",
-          AtlasDb::kSchemaVersion, "); run a newer octoatlas or restore an older database"));
-}
 
 absl::Status SetForeignKeys(sqlite3* db, bool on) {
   {
@@ -81,7 +76,7 @@ absl::Status MigrateInTransaction(sqlite3* db) {
   ATLAS_STORAGE_ASSIGN_OR_RETURN(Transaction transaction, Transaction::Begin(db));
   // Read again under the write lock: another connection may have migrated since.
   ATLAS_STORAGE_ASSIGN_OR_RETURN(int version, ReadSchemaVersion(db));
-  if (version > AtlasDb::kSchemaVersion) return RefuseNewer(version);
+  if (version > AtlasDb::kSchemaVersion) return NewerSchemaError(version);
   for (const Migration& migration : kMigrations) {
     if (migration.to_version <= version) continue;
     ATLAS_STORAGE_RETURN_IF_ERROR(RunMigration(db, version, migration));
@@ -103,7 +98,7 @@ absl::StatusOr<int> ReadSchemaVersion(sqlite3* db) {
 
 absl::Status MigrateSchema(sqlite3* db) {
   ATLAS_STORAGE_ASSIGN_OR_RETURN(const int version, ReadSchemaVersion(db));
-  if (version > AtlasDb::kSchemaVersion) return RefuseNewer(version);
+  if (version > AtlasDb::kSchemaVersion) return NewerSchemaError(version);
   if (version == AtlasDb::kSchemaVersion) return absl::OkStatus();
   // Foreign keys are off while the scripts run: rebuilding a table (create, copy, drop,
   // rename) would otherwise fire the ON DELETE actions of the tables that reference it. The

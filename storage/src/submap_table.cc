@@ -3,9 +3,11 @@
 #include <utility>
 
 #include "codec.h"
+#include "record_rows.h"
 #include "statement.h"
 #include "status_macros.h"
 #include "str_cat.h"
+#include "write_checks.h"
 
 namespace atlas::storage::internal {
 namespace {
@@ -16,43 +18,6 @@ namespace {
 //   bbox_min_x, bbox_min_y, bbox_min_z, bbox_max_x, bbox_max_y, bbox_max_z,
 //   uploaded_ms, hint_kind, hint_reference_id, hint_transform
 
-absl::StatusOr<SubmapRecord> ReadSubmapRow(const Statement& row) {
-  SubmapRecord submap;
-  submap.submap_id = row.ColumnText(0);
-  submap.version = static_cast<uint32_t>(row.ColumnInt64(1));
-  submap.robot_id = row.ColumnText(2);
-  const int64_t format = row.ColumnInt64(3);
-  submap.resolution = row.ColumnDouble(4);
-  submap.node_count = static_cast<uint64_t>(row.ColumnInt64(5));
-  submap.byte_size = static_cast<uint64_t>(row.ColumnInt64(6));
-  submap.bounding_box.min = {row.ColumnDouble(7), row.ColumnDouble(8), row.ColumnDouble(9)};
-  submap.bounding_box.max = {row.ColumnDouble(10), row.ColumnDouble(11), row.ColumnDouble(12)};
-  submap.uploaded_unix_ms = row.ColumnInt64(13);
-  const int64_t hint_kind = row.ColumnInt64(14);
-  submap.hint_reference_id = row.ColumnText(15);
-  const std::optional<Eigen::Matrix4d> hint_transform = DecodeMatrix4d(row.ColumnBlob(16));
-
-  const std::string name = Cat("submap '", submap.submap_id, "' v", submap.version);
-  if (format != static_cast<int>(OctreeFileFormat::kBt) &&
-      format != static_cast<int>(OctreeFileFormat::kOt)) {
-    return absl::DataLossError(
-        Cat("storage: ", row.what(), ": ", name, " has unknown format ", format));
-  }
-  if (hint_kind < static_cast<int>(PoseHintKind::kUnknown) ||
-      hint_kind > static_cast<int>(PoseHintKind::kOdometry)) {
-    return absl::DataLossError(
-        Cat("storage: ", row.what(), ": ", name, " has unknown hint kind ", hint_kind));
-  }
-  if (!hint_transform) {
-    return absl::DataLossError(
-        Cat("storage: ", row.what(), ": ", name, " has a malformed hint transform"));
-  }
-  submap.format = static_cast<OctreeFileFormat>(format);
-  submap.hint_kind = static_cast<PoseHintKind>(hint_kind);
-  submap.hint_transform = *hint_transform;
-  return submap;
-}
-
 absl::StatusOr<std::vector<SubmapRecord>> ReadSubmapRows(Statement& query) {
   std::vector<SubmapRecord> submaps;
   while (true) {
@@ -62,14 +27,6 @@ absl::StatusOr<std::vector<SubmapRecord>> ReadSubmapRows(Statement& query) {
     submaps.push_back(std::move(submap));
   }
   return submaps;
-}
-
-absl::Status SubmapNotFound(std::string_view submap_id, uint32_t version) {
-  if (version == 0) {
-    return absl::NotFoundError(Cat("storage: submap '", submap_id, "' not found"));
-  }
-  return absl::NotFoundError(
-      Cat("storage: submap '", submap_id, "' version ", version, " not found"));
 }
 
 }  // namespace
@@ -221,7 +178,7 @@ absl::StatusOr<SubmapRecord> SelectSubmap(sqlite3* db, std::string_view submap_i
                          Cat("get submap '", submap_id, "'")));
   query.BindText(1, submap_id).BindInt64(2, version);
   ATLAS_STORAGE_ASSIGN_OR_RETURN(const bool row, query.Step());
-  if (!row) return SubmapNotFound(submap_id, version);
+  if (!row) return SubmapVersionNotFound(submap_id, version);
   return ReadSubmapRow(query);
 }
 
@@ -235,7 +192,7 @@ absl::StatusOr<std::string> SelectSubmapBlob(sqlite3* db, std::string_view subma
                                           Cat("get blob of submap '", submap_id, "'")));
   query.BindText(1, submap_id).BindInt64(2, version);
   ATLAS_STORAGE_ASSIGN_OR_RETURN(const bool row, query.Step());
-  if (!row) return SubmapNotFound(submap_id, version);
+  if (!row) return SubmapVersionNotFound(submap_id, version);
   return query.ColumnBlob(0);
 }
 

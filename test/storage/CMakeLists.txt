@@ -1,4 +1,5 @@
-# Storage tests: run on ":memory:" and on files in a fresh temporary directory per test.
+# Storage tests: run on ":memory:", on files in a fresh temporary directory per test, and the
+# backend-independent ones in a fresh PostgreSQL database per test as well.
 if(NOT TARGET atlas_storage)
   return()
 endif()
@@ -19,7 +20,9 @@ atlas_add_test(test_storage
     backup_test.cc
     durability_test.cc
     internals_test.cc
-  LIBS atlas_storage SQLite::SQLite3 Threads::Threads GTest::gmock)
+    postgres_test.cc
+  LIBS atlas_storage atlas_test_pg SQLite::SQLite3 Threads::Threads GTest::gmock
+  POSTGRES)
 # internals_test.cc exercises the private RAII helpers (Statement, Transaction, codec);
 # migration_test.cc runs the schema scripts by hand.
 target_include_directories(test_storage PRIVATE ${PROJECT_SOURCE_DIR}/storage/src)

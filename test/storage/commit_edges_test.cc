@@ -44,7 +44,7 @@ class CommitEdgesTest : public AtlasDbTest {
   int64_t hint_ = 0;
   int64_t stale_ = 0;
 };
-STORAGE_INSTANTIATE_BOTH_BACKENDS(CommitEdgesTest);
+STORAGE_INSTANTIATE_ALL_BACKENDS(CommitEdgesTest);
 
 TEST_P(CommitEdgesTest, RemovesInsertsAndChangesStatusesTogether) {
   ASSERT_OK_AND_ASSIGN(const std::vector<EdgeRecord> inserted, db().CommitEdges(RefineCommit()));

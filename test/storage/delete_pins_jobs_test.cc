@@ -13,7 +13,7 @@ using testing_util::AtlasDbTest;
 using testing_util::MakeEdge;
 
 class DeletePinsJobsTest : public AtlasDbTest {};
-STORAGE_INSTANTIATE_BOTH_BACKENDS(DeletePinsJobsTest);
+STORAGE_INSTANTIATE_ALL_BACKENDS(DeletePinsJobsTest);
 
 TEST_P(DeletePinsJobsTest, VersionsContinueAfterADeleteAndAreNeverReused) {
   Insert("a", "r1");

@@ -16,7 +16,7 @@ using testing_util::AtlasDbTest;
 using testing_util::MakeEdge;
 
 class EdgeRecordsTest : public AtlasDbTest {};
-STORAGE_INSTANTIATE_BOTH_BACKENDS(EdgeRecordsTest);
+STORAGE_INSTANTIATE_ALL_BACKENDS(EdgeRecordsTest);
 
 bool SameBits(const Information6d& a, const Information6d& b) {
   return std::memcmp(a.data(), b.data(), sizeof(double) * 36) == 0;

@@ -16,7 +16,7 @@ using testing_util::AtlasDbTest;
 using testing_util::MakeEdge;
 
 class EdgesJobsTest : public AtlasDbTest {};
-STORAGE_INSTANTIATE_BOTH_BACKENDS(EdgesJobsTest);
+STORAGE_INSTANTIATE_ALL_BACKENDS(EdgesJobsTest);
 
 bool SameBits(double a, double b) { return std::memcmp(&a, &b, sizeof(double)) == 0; }
 

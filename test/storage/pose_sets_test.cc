@@ -15,7 +15,7 @@ using ::testing::HasSubstr;
 using testing_util::AtlasDbTest;
 
 class PoseSetsTest : public AtlasDbTest {};
-STORAGE_INSTANTIATE_BOTH_BACKENDS(PoseSetsTest);
+STORAGE_INSTANTIATE_ALL_BACKENDS(PoseSetsTest);
 
 PoseSet TwoPoses(double x) {
   PoseSet set;

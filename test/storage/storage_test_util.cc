@@ -4,6 +4,8 @@
 #include <filesystem>
 #include <vector>
 
+#include "pg_test_server.h"
+
 namespace atlas::storage::testing_util {
 
 ScopedTempDir::ScopedTempDir() {
@@ -105,7 +107,15 @@ int64_t RawDb::QueryInt(const std::string& sql) {
 
 void AtlasDbTest::SetUp() {
   AtlasDb::Params params;
-  params.path = GetParam() == Backend::kMemory ? ":memory:" : temp_dir_.File("atlas.db");
+  if (GetParam() == Backend::kPostgres) {
+    absl::StatusOr<test_pg::PgTestServer*> server = test_pg::PgTestServer::Shared();
+    ASSERT_TRUE(server.ok()) << server.status();
+    absl::StatusOr<std::string> url = (*server)->CreateDatabase();
+    ASSERT_TRUE(url.ok()) << url.status();
+    params.path = *url;
+  } else {
+    params.path = GetParam() == Backend::kMemory ? ":memory:" : temp_dir_.File("atlas.db");
+  }
   absl::StatusOr<std::unique_ptr<AtlasDb>> opened = AtlasDb::Open(params);
   ASSERT_TRUE(opened.ok()) << opened.status();
   db_ = std::move(opened).value();
@@ -126,12 +136,24 @@ int64_t AtlasDbTest::AddEdge(const std::string& from, const std::string& to,
   return stored.ok() ? stored->edge_id : 0;
 }
 
-void PrintTo(Backend backend, std::ostream* out) {
-  *out << (backend == Backend::kMemory ? "Memory" : "File");
+namespace {
+
+const char* Name(Backend backend) {
+  switch (backend) {
+    case Backend::kMemory:
+      return "Memory";
+    case Backend::kFile:
+      return "File";
+    case Backend::kPostgres:
+      return "Postgres";
+  }
+  return "Unknown";
 }
 
-std::string BackendName(const ::testing::TestParamInfo<Backend>& info) {
-  return info.param == Backend::kMemory ? "Memory" : "File";
-}
+}  // namespace
+
+void PrintTo(Backend backend, std::ostream* out) { *out << Name(backend); }
+
+std::string BackendName(const ::testing::TestParamInfo<Backend>& info) { return Name(info.param); }
 
 }  // namespace atlas::storage::testing_util

@@ -1,6 +1,7 @@
 // Helpers shared by the storage tests: temporary directories, sample records, a raw SQLite
 // handle for poking at the file behind AtlasDb's back, and the AtlasDbTest fixture that runs a
-// test once on ":memory:" and once on a temporary file.
+// test on each backend: SQLite on ":memory:" and on a temporary file, and PostgreSQL in a fresh
+// database of the test binary's own server (test/pg).
 #pragma once
 
 #include <gtest/gtest.h>
@@ -83,11 +84,12 @@ class RawDb {
   sqlite3* db_ = nullptr;
 };
 
-enum class Backend { kMemory, kFile };
+enum class Backend { kMemory, kFile, kPostgres };
 // Readable parameter values in test output.
 void PrintTo(Backend backend, std::ostream* out);
 
-// Opens a fresh AtlasDb per test, on ":memory:" or on a file in a fresh temporary directory.
+// Opens a fresh AtlasDb per test: on ":memory:", on a file in a fresh temporary directory, or in
+// a fresh PostgreSQL database (the test fails when no PostgreSQL server can be started).
 class AtlasDbTest : public ::testing::TestWithParam<Backend> {
  protected:
   void SetUp() override;
@@ -107,9 +109,10 @@ std::string BackendName(const ::testing::TestParamInfo<Backend>& info);
 
 }  // namespace atlas::storage::testing_util
 
-// Runs every TEST_P of `suite` on both backends.
-#define STORAGE_INSTANTIATE_BOTH_BACKENDS(suite)                                               \
-  INSTANTIATE_TEST_SUITE_P(storage, suite,                                                     \
-                           ::testing::Values(::atlas::storage::testing_util::Backend::kMemory, \
-                                             ::atlas::storage::testing_util::Backend::kFile),  \
+// Runs every TEST_P of `suite` on every backend (test names end in /Memory, /File, /Postgres).
+#define STORAGE_INSTANTIATE_ALL_BACKENDS(suite)                                                   \
+  INSTANTIATE_TEST_SUITE_P(storage, suite,                                                        \
+                           ::testing::Values(::atlas::storage::testing_util::Backend::kMemory,    \
+                                             ::atlas::storage::testing_util::Backend::kFile,      \
+                                             ::atlas::storage::testing_util::Backend::kPostgres), \
                            ::atlas::storage::testing_util::BackendName)

@@ -16,7 +16,7 @@ using testing_util::MakeSubmap;
 using testing_util::PatternedBytes;
 
 class SubmapsTest : public AtlasDbTest {};
-STORAGE_INSTANTIATE_BOTH_BACKENDS(SubmapsTest);
+STORAGE_INSTANTIATE_ALL_BACKENDS(SubmapsTest);
 
 TEST_P(SubmapsTest, VersionsAreNumberedPerSubmapFromOne) {
   EXPECT_EQ(Insert("a", "r1").submap.version, 1u);

@@ -1,10 +1,16 @@
-// The atlas database: one SQLite file in WAL mode holding robots, submap versions with their
-// octree blobs, edges and jobs. The schema is versioned with PRAGMA user_version and migrated on
-// Open().
+// The atlas database: robots, submap versions with their octree blobs, edges, jobs, anchor pins
+// and optimised poses, behind one interface with two backends:
+//   - an SQLite file in WAL mode (the default; ":memory:" for tests), versioned with PRAGMA
+//     user_version;
+//   - a PostgreSQL database (Params::path a "postgresql://USER@HOST:PORT/DBNAME" URL, through
+//     libpq), versioned in its atlas_schema table, so several atlasd nodes can share one atlas.
+// Both migrate the schema on Open() and answer every call with the same records and the same
+// absl::Status codes.
 //
-// Thread safety: NOT thread-safe. An AtlasDb owns one SQLite connection; use each instance from
-// one thread at a time (the server serialises access or opens one instance per thread). Several
-// instances may open the same file; WAL lets readers run beside one writer.
+// Thread safety: NOT thread-safe. An AtlasDb owns one connection; use each instance from one
+// thread at a time (the server serialises access or opens one instance per thread). Several
+// instances may open the same database: SQLite's WAL lets readers run beside one writer;
+// PostgreSQL serialises the writers of all instances (of all nodes) on one advisory lock.
 #pragma once
 
 #include <cstdint>
@@ -24,23 +30,37 @@ namespace atlas::storage {
 class AtlasDb {
  public:
   struct Params {
-    std::string path;            // database file; ":memory:" for tests
+    // An SQLite file (":memory:" for tests), or a PostgreSQL URL
+    // "postgresql://USER@HOST:PORT/DBNAME" (IsPostgresUrl). A URL must not carry a password:
+    // libpq takes it from PGPASSWORD or the password file, TLS settings from the PG* variables.
+    std::string path;
     int busy_timeout_ms = 5000;  // how long a statement waits for a lock held by another connection
+    // PostgreSQL: hold the database for as long as this connection lives, so that a second
+    // exclusive Open (a second atlasd serving the same atlas) fails with FAILED_PRECONDITION.
+    // Other connections (tools, tests) still read and write. An SQLite file is guarded by the
+    // server's own lock file instead; this field does nothing there.
+    bool exclusive = false;
   };
 
-  // Opens (creating if needed) the database, enables WAL and foreign keys, and migrates the
-  // schema to the current version. Fails with a status naming the problem (unreadable file, a
-  // schema newer than this build, ...).
+  // Opens (creating if needed) the database and migrates the schema to the current version.
+  // SQLite: enables WAL and foreign keys. PostgreSQL: connects (the database must exist) and
+  // creates the tables on first use. Fails with a status naming the problem (unreadable file,
+  // unreachable server, a password in the URL, a schema newer than this build, ...).
   static absl::StatusOr<std::unique_ptr<AtlasDb>> Open(const Params& params);
-  ~AtlasDb();
+  // True when `path` names a PostgreSQL database ("postgresql://" or "postgres://").
+  static bool IsPostgresUrl(std::string_view path);
+  // Checks a path without opening it: INVALID_ARGUMENT for a PostgreSQL URL that does not parse
+  // or carries a password (the message does not repeat the URL). Open() runs the same check.
+  static absl::Status CheckPath(std::string_view path);
+  virtual ~AtlasDb() = default;
   AtlasDb(const AtlasDb&) = delete;
   AtlasDb& operator=(const AtlasDb&) = delete;
 
-  // The schema version this build creates and reads (PRAGMA user_version).
+  // The schema version this build creates and reads (PRAGMA user_version in SQLite).
   static constexpr int kSchemaVersion = 3;
   // The open database's user_version (kSchemaVersion after a successful Open; -1 when it
   // cannot be read).
-  int SchemaVersion() const;
+  virtual int SchemaVersion() const = 0;
 
   // Stores a new version of `submap` (its version field is ignored and assigned: the highest
   // version the id ever had, deleted ones included, + 1) with its blob, registers the robot,
@@ -53,16 +73,19 @@ class AtlasDb {
     SubmapRecord submap;
     JobRecord job;
   };
-  absl::StatusOr<Inserted> InsertSubmapVersion(const SubmapRecord& submap, std::string_view blob,
-                                               bool queue_job);
+  virtual absl::StatusOr<Inserted> InsertSubmapVersion(const SubmapRecord& submap,
+                                                       std::string_view blob, bool queue_job) = 0;
 
   // Latest version when version == 0. NOT_FOUND for an unknown id or version.
-  absl::StatusOr<SubmapRecord> GetSubmap(std::string_view submap_id, uint32_t version = 0);
-  absl::StatusOr<std::string> GetSubmapBlob(std::string_view submap_id, uint32_t version = 0);
+  virtual absl::StatusOr<SubmapRecord> GetSubmap(std::string_view submap_id,
+                                                 uint32_t version = 0) = 0;
+  virtual absl::StatusOr<std::string> GetSubmapBlob(std::string_view submap_id,
+                                                    uint32_t version = 0) = 0;
   // Bytes of every stored octree blob: all versions of every submap, as stored.
-  absl::StatusOr<uint64_t> StoredBlobBytes();
+  virtual absl::StatusOr<uint64_t> StoredBlobBytes() = 0;
   // Latest version of every submap (optionally of one robot), ordered by first upload time.
-  absl::StatusOr<std::vector<SubmapRecord>> ListLatestSubmaps(std::string_view robot_id = {});
+  virtual absl::StatusOr<std::vector<SubmapRecord>> ListLatestSubmaps(
+      std::string_view robot_id = {}) = 0;
 
   // Deletes every version of the submap, its blobs, its edges, its jobs and its anchor pin in
   // one transaction. NOT_FOUND for an unknown id. The robot stays registered. Version numbers
@@ -75,31 +98,32 @@ class AtlasDb {
     uint32_t versions = 0;
     uint32_t edges = 0;
   };
-  absl::StatusOr<Deleted> DeleteSubmap(std::string_view submap_id,
-                                       const std::function<absl::Status(AtlasDb&)>& relink = {});
+  virtual absl::StatusOr<Deleted> DeleteSubmap(
+      std::string_view submap_id, const std::function<absl::Status(AtlasDb&)>& relink = {}) = 0;
 
   // Both ends must exist (NOT_FOUND otherwise) and differ (INVALID_ARGUMENT). Returns the
   // stored edge with its id; a version of 0 is stored as that end's latest version;
   // created_unix_ms 0 means now. Scores and information round-trip bit-exactly.
-  absl::StatusOr<EdgeRecord> InsertEdge(const EdgeRecord& edge);
+  virtual absl::StatusOr<EdgeRecord> InsertEdge(const EdgeRecord& edge) = 0;
   // NOT_FOUND naming the id.
-  absl::StatusOr<EdgeRecord> GetEdge(int64_t edge_id);
+  virtual absl::StatusOr<EdgeRecord> GetEdge(int64_t edge_id) = 0;
   // Every edge, by edge_id (= creation order).
-  absl::StatusOr<std::vector<EdgeRecord>> ListEdges();
+  virtual absl::StatusOr<std::vector<EdgeRecord>> ListEdges() = 0;
   // The edges with `submap_id` at either end, by edge_id.
-  absl::StatusOr<std::vector<EdgeRecord>> ListEdgesOf(std::string_view submap_id);
+  virtual absl::StatusOr<std::vector<EdgeRecord>> ListEdgesOf(std::string_view submap_id) = 0;
   // Sets an edge's status and superseded_by: a kSuperseded edge names the existing edge that
   // replaced it, any other status passes 0 (INVALID_ARGUMENT otherwise). NOT_FOUND naming the
   // edge (or the replacement) when it is not stored.
-  absl::Status SetEdgeStatus(int64_t edge_id, EdgeStatus status, int64_t superseded_by = 0);
+  virtual absl::Status SetEdgeStatus(int64_t edge_id, EdgeStatus status,
+                                     int64_t superseded_by = 0) = 0;
   // NOT_FOUND naming the id.
-  absl::Status SetEdgePinned(int64_t edge_id, bool pinned);
+  virtual absl::Status SetEdgePinned(int64_t edge_id, bool pinned) = 0;
   // In one unit: removes the edges touching `submap_id` whose method starts with any of
   // `method_prefixes`, then inserts `edges` (as InsertEdge does; on any error nothing changes).
   // Used to re-derive hint edges so that a crash never leaves them half done.
-  absl::StatusOr<std::vector<EdgeRecord>> ReplaceEdgesOf(
+  virtual absl::StatusOr<std::vector<EdgeRecord>> ReplaceEdgesOf(
       std::string_view submap_id, const std::vector<std::string>& method_prefixes,
-      const std::vector<EdgeRecord>& edges);
+      const std::vector<EdgeRecord>& edges) = 0;
 
   // The one serialised write of an alignment job's outcome, in one transaction:
   //   1. every (submap id, version) in `expect_latest` must still be that submap's latest
@@ -124,40 +148,40 @@ class AtlasDb {
     std::vector<StatusChange> status_changes;
     std::vector<EdgeRecord> insert;
   };
-  absl::StatusOr<std::vector<EdgeRecord>> CommitEdges(const EdgeCommit& commit);
+  virtual absl::StatusOr<std::vector<EdgeRecord>> CommitEdges(const EdgeCommit& commit) = 0;
 
   // Anchors pinned by an admin: the pinned submap becomes its component's anchor. When one
   // component holds several pinned submaps (after a merge), the latest pin wins. PinAnchor on an
   // unknown id is NOT_FOUND. Deleting a submap removes its pin.
-  absl::Status PinAnchor(std::string_view submap_id);
+  virtual absl::Status PinAnchor(std::string_view submap_id) = 0;
   struct AnchorPin {
     std::string submap_id;
     int64_t pinned_unix_ms = 0;
   };
   // By pin time, oldest first.
-  absl::StatusOr<std::vector<AnchorPin>> ListAnchorPins();
+  virtual absl::StatusOr<std::vector<AnchorPin>> ListAnchorPins() = 0;
 
   // The pose-graph optimisation's output. StorePoseSet writes a whole set in one transaction,
   // assigns it the next pose_version (returned) and drops the older sets, so a reader always
   // gets one consistent set. INVALID_ARGUMENT for an empty id, version 0 or a non-finite value.
-  absl::StatusOr<int64_t> StorePoseSet(const PoseSet& set);
+  virtual absl::StatusOr<int64_t> StorePoseSet(const PoseSet& set) = 0;
   // The newest set; pose_version 0 (and nothing in it) when none was stored.
-  absl::StatusOr<PoseSet> NewestPoseSet();
+  virtual absl::StatusOr<PoseSet> NewestPoseSet() = 0;
 
   // Queues a job of `kind` for the submap's latest version (NOT_FOUND for an unknown id,
   // INVALID_ARGUMENT for an unknown kind).
-  absl::StatusOr<JobRecord> InsertJob(std::string_view submap_id, JobKind kind);
+  virtual absl::StatusOr<JobRecord> InsertJob(std::string_view submap_id, JobKind kind) = 0;
 
   // NOT_FOUND naming the id.
-  absl::StatusOr<JobRecord> GetJob(uint64_t job_id);
+  virtual absl::StatusOr<JobRecord> GetJob(uint64_t job_id) = 0;
   // By job_id (= creation order); active = queued or running.
-  absl::StatusOr<std::vector<JobRecord>> ListJobs(bool active_only);
+  virtual absl::StatusOr<std::vector<JobRecord>> ListJobs(bool active_only) = 0;
   // Jobs left queued or running (e.g. by a crash), oldest first; running ones are set back to
   // queued in the same transaction so they run again.
-  absl::StatusOr<std::vector<JobRecord>> RequeueUnfinishedJobs();
+  virtual absl::StatusOr<std::vector<JobRecord>> RequeueUnfinishedJobs() = 0;
   // Sets state, stage and reason, and updated_unix_ms to now. NOT_FOUND naming the id.
-  absl::Status UpdateJob(uint64_t job_id, JobState state, std::string_view stage,
-                         std::string_view reason);
+  virtual absl::Status UpdateJob(uint64_t job_id, JobState state, std::string_view stage,
+                                 std::string_view reason) = 0;
 
   // An online copy of the whole database at `dest_path`, made with SQLite's backup API while
   // other connections go on reading and writing. The copy holds every transaction committed
@@ -168,7 +192,8 @@ class AtlasDb {
   // the server, put the copy in place of the database file (removing its -wal and -shm), start.
   // INVALID_ARGUMENT for an empty path, bad params, or the database's own files as destination;
   // UNAVAILABLE when other connections kept the copy locked out; the file system's error
-  // otherwise. On error `dest_path` is left as it was.
+  // otherwise. On error `dest_path` is left as it was. A PostgreSQL atlas answers
+  // FAILED_PRECONDITION: it is backed up with PostgreSQL's own tools (pg_dump, pg_basebackup).
   struct BackupParams {
     // Pages per copy step (SQLite pages are 4 KiB by default); -1 copies all in one step.
     // Small steps keep each read snapshot short, so the -wal file can be checkpointed meanwhile.
@@ -190,9 +215,12 @@ class AtlasDb {
   // has that status's code and a message saying the backup was cancelled (and after how many
   // pages), the unfinished copy is removed and `dest_path` is left as it was.
   using BackupStop = std::function<absl::Status()>;
-  absl::StatusOr<BackupReport> Backup(const std::string& dest_path);
-  absl::StatusOr<BackupReport> Backup(const std::string& dest_path, const BackupParams& params,
-                                      const BackupStop& stop = {});
+  absl::StatusOr<BackupReport> Backup(const std::string& dest_path) {
+    return Backup(dest_path, BackupParams{});
+  }
+  virtual absl::StatusOr<BackupReport> Backup(const std::string& dest_path,
+                                              const BackupParams& params,
+                                              const BackupStop& stop = {}) = 0;
 
   struct Counts {
     uint64_t robots = 0;
@@ -204,12 +232,10 @@ class AtlasDb {
     uint64_t jobs_running = 0;
   };
   // All counts from one snapshot of the database.
-  absl::StatusOr<Counts> CountAll();
+  virtual absl::StatusOr<Counts> CountAll() = 0;
 
- private:
-  class Impl;
-  explicit AtlasDb(std::unique_ptr<Impl> impl);
-  std::unique_ptr<Impl> impl_;
+ protected:
+  AtlasDb() = default;
 };
 
 }  // namespace atlas::storage
