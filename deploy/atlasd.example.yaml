@@ -5,7 +5,10 @@
 
 # HOST:PORT to listen on. Port 0 picks a free port (printed at start-up).
 listen: "127.0.0.1:50051"
-# The SQLite atlas (WAL mode). Its folder is created if missing.
+# The SQLite atlas (WAL mode). Its folder is created if missing. Or a PostgreSQL database that
+# several atlasd may share, "postgresql://USER@HOST:PORT/DBNAME" (the database must exist; the
+# password comes from PGPASSWORD or ~/.pgpass, TLS settings from PGSSLMODE and the other PG*
+# variables: a URL with a password in it is refused).
 db: "./var/atlas.db"
 # Alignment worker threads; 0 = as many as the cores hold (cores / align.threads_per_alignment).
 # An explicit count whose threads (workers x align.threads_per_alignment) exceed `cores` is

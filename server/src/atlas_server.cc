@@ -55,7 +55,10 @@ absl::StatusOr<std::unique_ptr<AtlasServer>> AtlasServer::Start(
   auto lock = DbLock::Acquire(config.db);
   if (!lock.ok()) return lock.status();
   server->lock_ = std::move(*lock);
-  auto db = storage::AtlasDb::Open(storage::AtlasDb::Params{config.db});
+  storage::AtlasDb::Params db_params;
+  db_params.path = config.db;
+  db_params.exclusive = true;  // one atlasd per PostgreSQL atlas until jobs are leased
+  auto db = storage::AtlasDb::Open(db_params);
   if (!db.ok()) {
     return absl::Status(db.status().code(), absl::StrCat("cannot open database ", config.db, ": ",
                                                          db.status().message()));

@@ -12,6 +12,7 @@
 
 #include "atlas/server/atlas_server.h"
 #include "atlas/server/config.h"
+#include "atlas/storage/atlas_db.h"
 
 namespace {
 
@@ -45,7 +46,7 @@ int main(int argc, char** argv) {
   logger->set_level(spdlog::level::from_str(config.log_level));
   logger->flush_on(spdlog::level::info);
 
-  if (config.db != ":memory:") {
+  if (config.db != ":memory:" && !atlas::storage::AtlasDb::IsPostgresUrl(config.db)) {
     const std::filesystem::path parent = std::filesystem::path(config.db).parent_path();
     std::error_code error;
     if (!parent.empty()) std::filesystem::create_directories(parent, error);

@@ -21,6 +21,7 @@
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_join.h"
 #include "atlas/alignment/aligner.h"
+#include "atlas/storage/atlas_db.h"
 
 namespace atlas::server {
 namespace {
@@ -61,7 +62,10 @@ const std::vector<KeySpec>& Keys() {
   static const std::vector<KeySpec> keys = {
       {"listen", "--listen", "HOST:PORT to listen on (port 0 = any free port)",
        [](ServerConfig& c) -> FieldRef { return &c.listen; }},
-      {"db", "--db", "SQLite database file", [](ServerConfig& c) -> FieldRef { return &c.db; }},
+      {"db", "--db",
+       "SQLite database file, or a PostgreSQL database as postgresql://USER@HOST:PORT/DBNAME "
+       "(password from PGPASSWORD or ~/.pgpass, never in the URL)",
+       [](ServerConfig& c) -> FieldRef { return &c.db; }},
       {"workers", "--workers", "worker threads (0 = as many as the cores hold)",
        [](ServerConfig& c) -> FieldRef { return &c.workers; }, 0, 1024},
       {"queue_capacity", "--queue-capacity", "jobs queued or running at once",
@@ -458,6 +462,9 @@ absl::Status ValidateConfig(const ServerConfig& config) {
   if (!host_port.ok()) return BadKey("listen", std::string(host_port.status().message()));
   if (auto status = ValidateSecurity(config, host_port->host); !status.ok()) return status;
   if (config.db.empty()) return BadKey("db", "must not be empty");
+  if (auto status = storage::AtlasDb::CheckPath(config.db); !status.ok()) {
+    return BadKey("db", std::string(status.message()));
+  }
   if (LogLevels().count(config.log_level) == 0) {
     return BadKey("log_level", absl::StrCat("'", config.log_level,
                                             "' is not one of trace, debug, info, warn, error, "

@@ -10,7 +10,7 @@ namespace atlas::server {
 namespace {
 
 bool HasDatabaseFile(const std::string& db_path) {
-  return !db_path.empty() && db_path != ":memory:";
+  return !db_path.empty() && db_path != ":memory:" && !storage::AtlasDb::IsPostgresUrl(db_path);
 }
 
 absl::Status Cancelled(const absl::Status& why, const char* when) {
@@ -38,6 +38,11 @@ absl::StatusOr<Coordinator::BackupCopy> Coordinator::Backup(const alignment::Sto
     if (backups_stopped()) return absl::UnavailableError("atlasd is shutting down");
     return stop ? stop() : absl::OkStatus();
   };
+  if (storage::AtlasDb::IsPostgresUrl(params_.db_path)) {
+    return absl::FailedPreconditionError(
+        "backup of a PostgreSQL atlas is made with PostgreSQL's own tools (pg_dump, "
+        "pg_basebackup), not by atlasd");
+  }
   if (!HasDatabaseFile(params_.db_path)) {
     return absl::FailedPreconditionError(
         "backup needs a database file; this atlas is held in memory");

@@ -9,11 +9,16 @@
 #include <string>
 
 #include "absl/strings/str_cat.h"
+#include "atlas/storage/atlas_db.h"
 
 namespace atlas::server {
 
 absl::StatusOr<std::unique_ptr<DbLock>> DbLock::Acquire(const std::string& db_path) {
-  if (db_path == ":memory:") return std::unique_ptr<DbLock>(new DbLock(-1, {}));
+  // Nothing to guard in memory; a PostgreSQL atlas is meant to be shared by several atlasd and
+  // serialises their writes itself.
+  if (db_path == ":memory:" || storage::AtlasDb::IsPostgresUrl(db_path)) {
+    return std::unique_ptr<DbLock>(new DbLock(-1, {}));
+  }
   const std::string lock_path = db_path + ".lock";
   const int fd = ::open(lock_path.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0644);
   if (fd < 0) {

@@ -37,6 +37,14 @@ if(TARGET atlas_client)
     SOURCES pose_graph_test.cc
     LIBS atlas_e2e_support)
 
+  # The real atlasd on a PostgreSQL atlas of its own server: upload, list, region, restart.
+  atlas_add_test(test_atlasd_postgres
+    SOURCES atlasd_postgres_test.cc
+    LIBS atlas_e2e_support atlas_test_pg
+    POSTGRES)
+  target_compile_definitions(test_atlasd_postgres PRIVATE ATLASD_PATH="$<TARGET_FILE:atlasd>")
+  add_dependencies(test_atlasd_postgres atlasd)
+
   # Robots that never met, aligned by the server: minutes of alignment, labelled "long".
   atlas_add_test(test_e2e_alignment
     SOURCES atlas_e2e_test.cc

@@ -45,8 +45,10 @@ struct TlsConfig {
 
 struct ServerConfig {
   std::string listen = "127.0.0.1:50051";  // HOST:PORT; port 0 = any free port
-  std::string db = "./var/atlas.db";       // SQLite database file
-  int workers = 0;                         // alignment worker threads; 0 = number of cores
+  // SQLite database file, or a PostgreSQL URL postgresql://USER@HOST:PORT/DBNAME (several
+  // atlasd may share one PostgreSQL database).
+  std::string db = "./var/atlas.db";
+  int workers = 0;           // alignment worker threads; 0 = number of cores
   int queue_capacity = 256;  // jobs queued or running at once (beyond: RESOURCE_EXHAUSTED)
   uint64_t max_upload_bytes = 512ull << 20;  // largest accepted octree upload, bytes
   uint64_t cache_bytes = 1ull << 30;         // decoded-octree cache capacity, bytes; 0 = no cache

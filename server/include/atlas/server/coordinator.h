@@ -56,7 +56,7 @@ class Coordinator {
     JobLimits jobs;                                // time budget, candidates, threads per job
     PoseGraphParams pose_graph;                    // the optimisation after each graph change
     // The database file: backups are made next to it, through a connection of their own.
-    // Empty or ":memory:" = no file, so Backup() is refused.
+    // Empty, ":memory:" or a PostgreSQL URL = no file, so Backup() is refused.
     std::string db_path;
   };
   // `aligner`: created (and so validated) from the configuration at start-up.
@@ -138,9 +138,9 @@ class Coordinator {
   // removed when `file` goes away). The copy is made through a connection of its own, in page
   // steps, so uploads, jobs and reads go on meanwhile through the shared one. `stop` is asked
   // before the copy, between its steps and after it. Errors: FAILED_PRECONDITION for an atlas
-  // without a database file; once StopBackups() or Shutdown began UNAVAILABLE, or else the code
-  // of `stop`'s status, with a message saying the backup was cancelled (the unfinished copy is
-  // removed); or the storage's error.
+  // without a database file (in memory, or on PostgreSQL); once StopBackups() or Shutdown began
+  // UNAVAILABLE, or else the code of `stop`'s status, with a message saying the backup was
+  // cancelled (the unfinished copy is removed); or the storage's error.
   struct BackupCopy {
     std::unique_ptr<TempFile> file;
     storage::AtlasDb::BackupReport report;
