@@ -12,6 +12,7 @@
 
 #include "atlas/server/atlas_server.h"
 #include "atlas/server/config.h"
+#include "atlas/server/migrate_command.h"
 #include "atlas/storage/atlas_db.h"
 
 namespace {
@@ -33,6 +34,9 @@ bool WritePortFile(const std::string& path, const std::string& address) {
 }  // namespace
 
 int main(int argc, char** argv) {
+  if (atlas::server::IsMigrateCommand(argc, argv)) {
+    return atlas::server::RunMigrateCommand(argc, argv, std::cout, std::cerr);
+  }
   const atlas::server::CommandLine command_line = atlas::server::ParseCommandLine(argc, argv);
   if (command_line.exit_code) {
     (*command_line.exit_code == 0 ? std::cout : std::cerr) << command_line.exit_message;

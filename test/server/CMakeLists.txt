@@ -32,6 +32,12 @@ atlas_add_test(test_server_grpc
     server_limits_test.cc
   LIBS atlas_server)
 
+# `atlasd migrate`: an SQLite atlas copied to PostgreSQL (the test's own server) and back.
+atlas_add_test(test_atlas_copy
+  SOURCES atlas_copy_test.cc
+  LIBS atlas_server atlas_test_pg
+  POSTGRES)
+
 # Tokens, roles and TLS over real gRPC, called through atlas_client (which sends tokens and
 # speaks TLS). The TLS tests make their certificates with openssl at test time.
 if(TARGET atlas_client)
