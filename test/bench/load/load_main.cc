@@ -36,6 +36,7 @@ struct Options {
   int workers = 2;
   std::string atlasd = ATLASD_PATH;
   std::string data = ATLAS_TEST_DATA_DIR;
+  std::string db;  // atlasd's --db; empty = a SQLite file in a fresh temporary directory
   bool header = false;
 };
 
@@ -119,11 +120,11 @@ int Run(const Options& options) {
   }
   std::string dir = (std::filesystem::temp_directory_path() / "atlas_load_XXXXXX").string();
   if (mkdtemp(dir.data()) == nullptr) return 1;
-  integration::AtlasdProcess atlasd =
-      integration::SpawnAtlasd(options.atlasd,
-                               {"--db", dir + "/atlas.db", "--listen", "127.0.0.1:0", "--workers",
-                                std::to_string(options.workers), "--log-level", "warn"},
-                               dir + "/atlasd", std::chrono::seconds(60));
+  integration::AtlasdProcess atlasd = integration::SpawnAtlasd(
+      options.atlasd,
+      {"--db", options.db.empty() ? dir + "/atlas.db" : options.db, "--listen", "127.0.0.1:0",
+       "--workers", std::to_string(options.workers), "--log-level", "warn"},
+      dir + "/atlasd", std::chrono::seconds(60));
   if (atlasd.address.empty()) {
     std::cerr << "atlas_load: atlasd did not start: "
               << integration::ReadWholeFile(atlasd.stderr_path);
@@ -206,6 +207,9 @@ int main(int argc, char** argv) {
   app.add_option("--workers", options.workers, "atlasd worker threads")->check(CLI::Range(1, 64));
   app.add_option("--atlasd", options.atlasd, "atlasd binary");
   app.add_option("--data", options.data, "folder of the real maps (test/data)");
+  app.add_option("--db", options.db,
+                 "atlasd's database (a postgresql:// URL to measure that backend; default: a "
+                 "fresh SQLite file)");
   app.add_flag("--header", options.header, "print the Markdown table header first");
   if (const int code = atlas::bench::ParseCommandLine(app, argc, argv); code >= 0) return code;
   return atlas::bench::Run(options);
