@@ -13,9 +13,9 @@
 namespace atlas::alignment {
 namespace {
 
-LeveledMap Leveled(const YawMap& map, const CorrelationParams& search) {
-  return LeveledMap{&map.points_level, &map.normals_level, &map.free_level,
-                    std::max(search.cell, map.working_resolution), map.working_resolution};
+LeveledMap Leveled(const YawMap& map) {
+  return LeveledMap{&map.points_level, &map.normals_level, &map.free_columns_level,
+                    map.free_sample_cell, map.working_resolution};
 }
 
 // The prior as the yaw search sees it: a yaw window and where the model's centre may land.
@@ -41,7 +41,7 @@ StageOutcome SearchYaw(const DefaultPair& pair, const PosePrior* prior,
     std::optional<SearchWindow> window;
     if (prior != nullptr) window = WindowOf(pair, *prior);
     *peaks = YawSearcher(search).Search(
-        Leveled(pair.scene(), search), Leveled(pair.model(), search), context.threads(),
+        Leveled(pair.scene()), Leveled(pair.model()), context.threads(),
         [&context] { return !context.ShouldStop(); }, &stats, nullptr, window ? &*window : nullptr);
   }
   result->scores["yaw_steps"] = stats.yaw_steps;

@@ -5,7 +5,8 @@
 #include <cmath>
 #include <numeric>
 #include <unordered_map>
-#include <unordered_set>
+
+#include "point_hash.h"
 
 namespace atlas::alignment {
 namespace {
@@ -66,47 +67,24 @@ std::vector<Eigen::Vector3f> VoxelDownsample(const std::vector<Eigen::Vector3f>&
 
 std::vector<Eigen::Vector3f> EstimateNormals(const std::vector<Eigen::Vector3f>& points,
                                              double radius, int min_neighbours, int threads) {
-  // Hash grid with cell = radius: the neighbours of a point lie in its 27 surrounding cells.
-  std::vector<std::pair<uint64_t, uint32_t>> keyed(points.size());
-  for (size_t i = 0; i < points.size(); ++i) {
-    keyed[i] = {KeyOf(points[i], radius), static_cast<uint32_t>(i)};
-  }
-  std::sort(keyed.begin(), keyed.end());
-  std::unordered_map<uint64_t, std::pair<uint32_t, uint32_t>> ranges;  // key -> [begin, end)
-  ranges.reserve(keyed.size());
-  for (size_t i = 0; i < keyed.size();) {
-    size_t j = i;
-    while (j < keyed.size() && keyed[j].first == keyed[i].first) ++j;
-    ranges[keyed[i].first] = {static_cast<uint32_t>(i), static_cast<uint32_t>(j)};
-    i = j;
-  }
+  const PointHash hash(points, 2.0 * radius);
   const float radius2 = static_cast<float>(radius * radius);
   std::vector<Eigen::Vector3f> normals(points.size(), Eigen::Vector3f::Zero());
   const int64_t n = static_cast<int64_t>(points.size());
 #pragma omp parallel for num_threads(std::max(1, threads)) schedule(dynamic, 256)
   for (int64_t i = 0; i < n; ++i) {
     const Eigen::Vector3f& p = points[i];
-    const int64_t cx = CellOf(p.x(), radius), cy = CellOf(p.y(), radius),
-                  cz = CellOf(p.z(), radius);
     Eigen::Vector3d sum = Eigen::Vector3d::Zero();
     Eigen::Matrix3d sum_sq = Eigen::Matrix3d::Zero();
     int count = 0;
-    for (int64_t dx = -1; dx <= 1; ++dx) {
-      for (int64_t dy = -1; dy <= 1; ++dy) {
-        for (int64_t dz = -1; dz <= 1; ++dz) {
-          const auto it = ranges.find(PackCell(cx + dx, cy + dy, cz + dz));
-          if (it == ranges.end()) continue;
-          for (uint32_t k = it->second.first; k < it->second.second; ++k) {
-            const Eigen::Vector3f& q = points[keyed[k].second];
-            if ((q - p).squaredNorm() > radius2) continue;
-            const Eigen::Vector3d d = (q - p).cast<double>();
-            sum += d;
-            sum_sq += d * d.transpose();
-            ++count;
-          }
-        }
-      }
-    }
+    hash.ForEachCandidate(p, [&](uint32_t k) {
+      const Eigen::Vector3f d = points[k] - p;
+      if (d.squaredNorm() > radius2) return;
+      const Eigen::Vector3d dd = d.cast<double>();
+      sum += dd;
+      sum_sq += dd * dd.transpose();
+      ++count;
+    });
     if (count < min_neighbours) continue;
     const Eigen::Vector3d mean = sum / count;
     const Eigen::Matrix3d cov = sum_sq / count - mean * mean.transpose();
@@ -121,15 +99,24 @@ std::vector<Eigen::Vector3f> EstimateNormals(const std::vector<Eigen::Vector3f>&
 }
 
 std::vector<Eigen::Vector3f> FreeSamples(const octomap::OcTree& tree, double cell) {
-  std::unordered_set<uint64_t> seen;
-  std::vector<Eigen::Vector3f> samples;
+  // Keyed by cell and deduplicated by one sort at the end: far cheaper than a hash set for the
+  // millions of samples of a large outdoor map. The index breaks ties so the first sample of a
+  // cell is the one kept, as the leaf order gives it.
+  struct Keyed {
+    uint64_t key;
+    uint32_t index;
+    Eigen::Vector3f p;
+  };
+  std::vector<Keyed> keyed;
+  auto add = [&](const Eigen::Vector3f& p) {
+    keyed.push_back({KeyOf(p, cell), static_cast<uint32_t>(keyed.size()), p});
+  };
   for (auto it = tree.begin_leafs(), end = tree.end_leafs(); it != end; ++it) {
     if (tree.isNodeOccupied(*it)) continue;
     const double size = it.getSize();
     const Eigen::Vector3d centre(it.getX(), it.getY(), it.getZ());
     if (size <= cell) {
-      const Eigen::Vector3f p = centre.cast<float>();
-      if (seen.insert(KeyOf(p, cell)).second) samples.push_back(p);
+      add(centre.cast<float>());
       continue;
     }
     const int n = static_cast<int>(std::ceil(size / cell - 1e-6));
@@ -138,12 +125,17 @@ std::vector<Eigen::Vector3f> FreeSamples(const octomap::OcTree& tree, double cel
     for (int i = 0; i < n; ++i) {
       for (int j = 0; j < n; ++j) {
         for (int k = 0; k < n; ++k) {
-          const Eigen::Vector3f p =
-              (corner + step * Eigen::Vector3d(i + 0.5, j + 0.5, k + 0.5)).cast<float>();
-          if (seen.insert(KeyOf(p, cell)).second) samples.push_back(p);
+          add((corner + step * Eigen::Vector3d(i + 0.5, j + 0.5, k + 0.5)).cast<float>());
         }
       }
     }
+  }
+  std::sort(keyed.begin(), keyed.end(), [](const Keyed& a, const Keyed& b) {
+    return a.key != b.key ? a.key < b.key : a.index < b.index;
+  });
+  std::vector<Eigen::Vector3f> samples;
+  for (size_t i = 0; i < keyed.size(); ++i) {
+    if (i == 0 || keyed[i].key != keyed[i - 1].key) samples.push_back(keyed[i].p);
   }
   return samples;
 }

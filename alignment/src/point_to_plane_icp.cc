@@ -5,6 +5,7 @@
 #include <cmath>
 #include <numeric>
 #include <random>
+#include <unordered_map>
 
 #include "map_cloud.h"
 
@@ -14,60 +15,6 @@ namespace {
 int64_t CellOf(float v, double cell) { return static_cast<int64_t>(std::floor(v / cell)); }
 
 }  // namespace
-
-PointHash::PointHash(const std::vector<Eigen::Vector3f>& points, double cell)
-    : points_(&points), cell_(cell) {
-  std::vector<std::pair<uint64_t, uint32_t>> keyed(points.size());
-  for (size_t i = 0; i < points.size(); ++i) {
-    const auto& p = points[i];
-    keyed[i] = {PackCell(CellOf(p.x(), cell), CellOf(p.y(), cell), CellOf(p.z(), cell)),
-                static_cast<uint32_t>(i)};
-  }
-  std::sort(keyed.begin(), keyed.end());
-  order_.resize(keyed.size());
-  ranges_.reserve(keyed.size() / 2 + 1);
-  for (size_t i = 0; i < keyed.size();) {
-    size_t j = i;
-    while (j < keyed.size() && keyed[j].first == keyed[i].first) {
-      order_[j] = keyed[j].second;
-      ++j;
-    }
-    ranges_[keyed[i].first] = {static_cast<uint32_t>(i), static_cast<uint32_t>(j)};
-    i = j;
-  }
-}
-
-int PointHash::Nearest(const Eigen::Vector3f& q, float* distance2) const {
-  // Cells are twice the query radius: the ball of radius cell/2 around q meets only the 2 x 2 x 2
-  // block of cells nearest to q (8 lookups instead of 27).
-  const float inv = static_cast<float>(1.0 / cell_);
-  int64_t base[3];
-  for (int a = 0; a < 3; ++a) {
-    const float u = q[a] * inv;
-    const float f = std::floor(u);
-    base[a] = static_cast<int64_t>(f) - (u - f < 0.5f ? 1 : 0);
-  }
-  const float radius = static_cast<float>(cell_ / 2);
-  float best = radius * radius;
-  int best_index = -1;
-  for (int64_t dx = 0; dx <= 1; ++dx) {
-    for (int64_t dy = 0; dy <= 1; ++dy) {
-      for (int64_t dz = 0; dz <= 1; ++dz) {
-        const auto it = ranges_.find(PackCell(base[0] + dx, base[1] + dy, base[2] + dz));
-        if (it == ranges_.end()) continue;
-        for (uint32_t k = it->second.first; k < it->second.second; ++k) {
-          const float d2 = ((*points_)[order_[k]] - q).squaredNorm();
-          if (d2 < best) {
-            best = d2;
-            best_index = static_cast<int>(order_[k]);
-          }
-        }
-      }
-    }
-  }
-  if (distance2 != nullptr) *distance2 = best;
-  return best_index;
-}
 
 std::vector<Eigen::Vector3f> Subsample(const std::vector<Eigen::Vector3f>& points,
                                        size_t max_points) {

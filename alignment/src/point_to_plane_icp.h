@@ -1,8 +1,7 @@
 // Point-to-plane ICP (Chen & Medioni) with a Tukey weight on the point distance, coarse to fine
 // over correspondence radii, Gauss-Newton with Levenberg damping. Nearest neighbours come from a
-// hash grid whose cell equals the radius (27 cells per query). The damping keeps directions the
-// target does not constrain (height, when a crop holds walls only) where the initial guess put
-// them.
+// hash grid (point_hash.h). The damping keeps directions the target does not constrain (height,
+// when a crop holds walls only) where the initial guess put them.
 //
 // Thread safety: PointToPlaneIcp is immutable after construction; Align() may be called
 // concurrently.
@@ -13,27 +12,12 @@
 #include <cstdint>
 #include <functional>
 #include <memory>
-#include <unordered_map>
 #include <vector>
 
 #include "atlas/alignment/yaw_search_params.h"
+#include "point_hash.h"
 
 namespace atlas::alignment {
-
-// Points hashed by cell, for radius queries. Immutable after construction.
-class PointHash {
- public:
-  PointHash(const std::vector<Eigen::Vector3f>& points, double cell);
-  // Index of the nearest point within radius() = cell / 2 of q, or -1.
-  int Nearest(const Eigen::Vector3f& q, float* distance2) const;
-  double radius() const { return cell_ / 2; }
-
- private:
-  const std::vector<Eigen::Vector3f>* points_;  // not owned; must outlive the hash
-  double cell_;
-  std::vector<uint32_t> order_;
-  std::unordered_map<uint64_t, std::pair<uint32_t, uint32_t>> ranges_;
-};
 
 struct IcpResult {
   Eigen::Isometry3d T_target_source = Eigen::Isometry3d::Identity();

@@ -4,6 +4,7 @@
 #include <cmath>
 
 #include "map_cloud.h"
+#include "yaw_search.h"
 
 namespace atlas::alignment {
 namespace {
@@ -29,8 +30,8 @@ Eigen::Vector3d Centroid(const std::vector<Eigen::Vector3f>& points) {
 
 uint64_t YawMap::SizeBytes() const {
   uint64_t bytes = sizeof(YawMap);
-  for (const auto* v : {&points, &normals, &free_samples, &verify.sample, &points_level,
-                        &normals_level, &free_level, &verify_level}) {
+  for (const auto* v : {&points, &normals, &verify.sample, &points_level, &normals_level,
+                        &free_columns_level, &verify_level}) {
     bytes += VectorBytes(*v);
   }
   if (verify.grid) bytes += sizeof(OccupancyGrid) + verify.grid->size();
@@ -57,12 +58,13 @@ absl::StatusOr<std::unique_ptr<YawMap>> PrepareYawMap(const octomap::OcTree& tre
       EstimateNormals(map->points, params.cloud.normal_radius_cells * map->working_resolution,
                       params.cloud.min_normal_neighbours, threads);
   if (absl::Status stop = context.StopStatus("prepare"); !stop.ok()) return stop;
-  map->free_samples = FreeSamples(tree, std::max(params.search.cell, map->working_resolution));
+  map->free_sample_cell = std::max(params.search.cell, map->working_resolution);
   map->leveling = GravityLeveler(params.level).Estimate(map->normals);
   const Eigen::Matrix3f R = map->leveling.R_level_map.cast<float>();
   map->points_level = Rotate(R, map->points);
   map->normals_level = Rotate(R, map->normals);
-  map->free_level = Rotate(R, map->free_samples);
+  map->free_columns_level =
+      FreeColumns(Rotate(R, FreeSamples(tree, map->free_sample_cell)), map->free_sample_cell);
   map->verify_level = Rotate(R, map->verify.sample);
   map->centroid = Centroid(map->points);
   return map;

@@ -20,15 +20,16 @@
 namespace atlas::alignment {
 
 struct YawMap {
-  double resolution = 0.0;                    // of the source octree, metres
-  double working_resolution = 0.0;            // of the working cloud, metres
-  std::vector<Eigen::Vector3f> points;        // working cloud, map frame
-  std::vector<Eigen::Vector3f> normals;       // of points
-  std::vector<Eigen::Vector3f> free_samples;  // map frame
+  double resolution = 0.0;               // of the source octree, metres
+  double working_resolution = 0.0;       // of the working cloud, metres
+  std::vector<Eigen::Vector3f> points;   // working cloud, map frame
+  std::vector<Eigen::Vector3f> normals;  // of points
   VerifyData verify;  // grid + sample of the full-resolution occupied voxels, map frame
   LevelingResult leveling;
   // Leveled copies (frame "level": map rotated by leveling.R_level_map).
-  std::vector<Eigen::Vector3f> points_level, normals_level, free_level, verify_level;
+  std::vector<Eigen::Vector3f> points_level, normals_level, verify_level;
+  std::vector<Eigen::Vector3f> free_columns_level;     // FreeColumns of the leveled free samples
+  double free_sample_cell = 0.0;                       // metres
   Eigen::Vector3d centroid = Eigen::Vector3d::Zero();  // of points, map frame
 
   // Bytes held by the vectors and the grid.

@@ -113,8 +113,8 @@ void WallAndFreeColumns(const LeveledMap& map, const CorrelationParams& p, doubl
   raw.clear();
   const double fc = map.free_sample_cell;
   const float free_w = static_cast<float>(fc * fc * fc / (cell * cell));
-  if (map.free_samples != nullptr) {
-    for (const auto& q : *map.free_samples) raw.push_back({q.head<2>(), free_w});
+  if (map.free_columns != nullptr) {
+    for (const auto& q : *map.free_columns) raw.push_back({q.head<2>(), free_w * q.z()});
   }
   *frees = Aggregate(raw, cell / 2);
 }
@@ -452,7 +452,133 @@ std::vector<YawHypothesis> SelectHypotheses(std::vector<Peak> peaks, const Searc
   return out;
 }
 
+// One resolution of the search: the images and the scene's spectra are built once, then any
+// list of yaws is correlated against them.
+class CorrelationPass {
+ public:
+  static std::optional<CorrelationPass> Make(const LeveledMap& scene, const LeveledMap& model,
+                                             const CorrelationParams& p,
+                                             const std::vector<YawHypothesis>* probes,
+                                             YawSearchStats* stats) {
+    std::optional<SearchFrame> frame = MakeFrame(scene, model, p);
+    if (!frame) return std::nullopt;
+    CorrelationPass pass(*frame, p);
+    std::vector<Column> s_walls, s_frees;
+    WallAndFreeColumns(scene, p, frame->cell, &s_walls, &s_frees);
+    WallAndFreeColumns(model, p, frame->cell, &pass.m_walls_, &pass.m_frees_);
+    if (s_walls.empty() || pass.m_walls_.empty()) return std::nullopt;
+    // Model free columns beyond its occupied radius fall off the model image: no model wall
+    // is near them to be told apart anyway.
+    SceneSpectra(pass.frame_, s_walls, s_frees, pass.m_walls_, pass.m_frees_, p, probes, stats,
+                 &pass.spec_p_, &pass.spec_q_);
+    return pass;
+  }
+
+  const SearchFrame& frame() const { return frame_; }
+
+  // Peaks of the listed yaw indices (of yaw_steps over the circle); *stopped when keep_going
+  // said so before every yaw was done.
+  std::vector<Peak> Correlate(const std::vector<int>& yaws, int yaw_steps,
+                              const SearchWindow* window, int threads,
+                              const std::function<bool()>& keep_going, bool* stopped) const {
+    const std::vector<char> allowed = ShiftMask(frame_, window);
+    const int pairs = (static_cast<int>(yaws.size()) + 1) / 2;
+    std::vector<std::vector<Peak>> peaks_of_pair(pairs);
+    std::atomic<bool> stop{false};
+#pragma omp parallel num_threads(std::max(1, threads))
+    {
+      YawCorrelator correlator(frame_, p_, spec_p_, spec_q_, m_walls_, m_frees_, yaw_steps);
+#pragma omp for schedule(dynamic, 1)
+      for (int pair = 0; pair < pairs; ++pair) {
+        if (stop.load() || !keep_going()) {
+          stop = true;
+          continue;
+        }
+        const int count = std::min(2, static_cast<int>(yaws.size()) - 2 * pair);
+        correlator.Run(&yaws[2 * pair], count, allowed, &peaks_of_pair[pair]);
+      }
+    }
+    *stopped = stop.load();
+    std::vector<Peak> peaks;
+    for (const auto& v : peaks_of_pair) peaks.insert(peaks.end(), v.begin(), v.end());
+    return peaks;
+  }
+
+ private:
+  CorrelationPass(const SearchFrame& frame, const CorrelationParams& p) : frame_(frame), p_(p) {}
+
+  SearchFrame frame_;
+  CorrelationParams p_;
+  std::vector<Column> m_walls_, m_frees_;
+  std::vector<Complex> spec_p_, spec_q_;
+};
+
+int YawStepsOf(double step_deg) {
+  return std::max(1, static_cast<int>(std::lround(360.0 / step_deg)));
+}
+
+// The coarse pass: every yaw on images `coarse_factor` times coarser and a coarser yaw step;
+// the fine yaws that cover the best `refine_yaws` coarse yaws are returned (sorted). Empty when
+// no coarse pass is worth it or possible; *stopped when the time ran out.
+std::vector<int> CoarseToFineYaws(const LeveledMap& scene, const LeveledMap& model,
+                                  const CorrelationParams& p, const SearchFrame& fine,
+                                  int fine_steps, const std::vector<int>& fine_yaws,
+                                  const SearchWindow* window, int threads,
+                                  const std::function<bool()>& keep_going, YawSearchStats* stats,
+                                  bool* stopped) {
+  *stopped = false;
+  // Small images are cheap at full resolution, and a room's walls blur together when coarser.
+  if (p.coarse_factor <= 1 || fine_yaws.size() <= 3 * static_cast<size_t>(p.refine_yaws) ||
+      fine.size() < static_cast<size_t>(p.coarse_min_cells)) {
+    return {};
+  }
+  CorrelationParams coarse = p;
+  coarse.cell = p.cell * p.coarse_factor;
+  coarse.max_grid_side = std::max(64, p.max_grid_side / p.coarse_factor);
+  coarse.peaks_per_yaw = 1;
+  YawSearchStats ignored;
+  const std::optional<CorrelationPass> pass =
+      CorrelationPass::Make(scene, model, coarse, nullptr, &ignored);
+  if (!pass) return {};
+  const int coarse_steps = YawStepsOf(p.coarse_yaw_step_deg);
+  const std::vector<int> coarse_yaws = YawIndices(coarse_steps, window);
+  stats->coarse_yaw_steps = static_cast<int>(coarse_yaws.size());
+  const std::vector<Peak> peaks =
+      pass->Correlate(coarse_yaws, coarse_steps, window, threads, keep_going, stopped);
+  if (*stopped) return {};
+  std::vector<double> best(coarse_steps, -1e300);
+  for (const Peak& pk : peaks) best[pk.yaw_index] = std::max(best[pk.yaw_index], pk.score);
+  std::vector<int> order(coarse_steps);
+  for (int k = 0; k < coarse_steps; ++k) order[k] = k;
+  std::stable_sort(order.begin(), order.end(), [&](int a, int b) { return best[a] > best[b]; });
+  std::vector<char> take(fine_steps, 0);
+  const double half = 0.5 * 2.0 * M_PI / coarse_steps, fine_step = 2.0 * M_PI / fine_steps;
+  for (int i = 0; i < std::min(p.refine_yaws, coarse_steps) && best[order[i]] > 0; ++i) {
+    const double yaw = 2.0 * M_PI * order[i] / coarse_steps;
+    for (int k = static_cast<int>(std::ceil((yaw - half) / fine_step - 1e-9));
+         k <= static_cast<int>(std::floor((yaw + half) / fine_step + 1e-9)); ++k) {
+      take[((k % fine_steps) + fine_steps) % fine_steps] = 1;
+    }
+  }
+  std::vector<int> out;
+  for (int k : fine_yaws) {
+    if (take[k]) out.push_back(k);
+  }
+  return out;
+}
+
 }  // namespace
+
+std::vector<Eigen::Vector3f> FreeColumns(const std::vector<Eigen::Vector3f>& samples,
+                                         double sample_cell) {
+  std::vector<Column> raw;
+  raw.reserve(samples.size());
+  for (const auto& q : samples) raw.push_back({q.head<2>(), 1.0f});
+  std::vector<Eigen::Vector3f> out;
+  for (const Column& c : Aggregate(raw, sample_cell / 2))
+    out.emplace_back(c.xy.x(), c.xy.y(), c.weight);
+  return out;
+}
 
 std::vector<YawHypothesis> YawSearcher::Search(const LeveledMap& scene, const LeveledMap& model,
                                                int threads, const std::function<bool()>& keep_going,
@@ -462,44 +588,26 @@ std::vector<YawHypothesis> YawSearcher::Search(const LeveledMap& scene, const Le
   YawSearchStats local_stats;
   if (stats == nullptr) stats = &local_stats;
   const CorrelationParams& p = params_;
-  const std::optional<SearchFrame> frame = MakeFrame(scene, model, p);
-  if (!frame) return {};
-  stats->cell = frame->cell;
-  std::vector<Column> s_walls, s_frees, m_walls, m_frees;
-  WallAndFreeColumns(scene, p, frame->cell, &s_walls, &s_frees);
-  WallAndFreeColumns(model, p, frame->cell, &m_walls, &m_frees);
-  if (s_walls.empty() || m_walls.empty()) return {};
-  // Model free columns beyond its occupied radius fall off the model image: no model wall
-  // is near them to be told apart anyway.
-  stats->grid_x = frame->nx;
-  stats->grid_y = frame->ny;
-  std::vector<Complex> spec_p, spec_q;
-  SceneSpectra(*frame, s_walls, s_frees, m_walls, m_frees, p, probes, stats, &spec_p, &spec_q);
-
-  const int yaw_steps = std::max(1, static_cast<int>(std::lround(360.0 / p.yaw_step_deg)));
-  const std::vector<int> yaws = YawIndices(yaw_steps, window);
-  stats->yaw_steps = static_cast<int>(yaws.size());
-  const std::vector<char> allowed = ShiftMask(*frame, window);
-  const int pairs = (static_cast<int>(yaws.size()) + 1) / 2;
-  std::vector<std::vector<Peak>> peaks_of_pair(pairs);
-  std::atomic<bool> stopped{false};
-#pragma omp parallel num_threads(std::max(1, threads))
-  {
-    YawCorrelator correlator(*frame, p, spec_p, spec_q, m_walls, m_frees, yaw_steps);
-#pragma omp for schedule(dynamic, 1)
-    for (int pair = 0; pair < pairs; ++pair) {
-      if (stopped.load() || !keep_going()) {
-        stopped = true;
-        continue;
-      }
-      const int count = std::min(2, static_cast<int>(yaws.size()) - 2 * pair);
-      correlator.Run(&yaws[2 * pair], count, allowed, &peaks_of_pair[pair]);
-    }
+  const std::optional<CorrelationPass> fine = CorrelationPass::Make(scene, model, p, probes, stats);
+  if (!fine) return {};
+  stats->cell = fine->frame().cell;
+  stats->grid_x = fine->frame().nx;
+  stats->grid_y = fine->frame().ny;
+  const int yaw_steps = YawStepsOf(p.yaw_step_deg);
+  std::vector<int> yaws = YawIndices(yaw_steps, window);
+  bool stopped = false;
+  std::vector<int> refined = CoarseToFineYaws(scene, model, p, fine->frame(), yaw_steps, yaws,
+                                              window, threads, keep_going, stats, &stopped);
+  if (stopped) {
+    stats->stopped_early = true;
+    return {};
   }
-  stats->stopped_early = stopped.load();
-  std::vector<Peak> peaks;
-  for (const auto& v : peaks_of_pair) peaks.insert(peaks.end(), v.begin(), v.end());
-  return SelectHypotheses(std::move(peaks), *frame, yaw_steps, p);
+  if (!refined.empty()) yaws = std::move(refined);
+  stats->yaw_steps = stats->coarse_yaw_steps + static_cast<int>(yaws.size());
+  const std::vector<Peak> peaks =
+      fine->Correlate(yaws, yaw_steps, window, threads, keep_going, &stopped);
+  stats->stopped_early = stopped;
+  return SelectHypotheses(peaks, fine->frame(), yaw_steps, p);
 }
 
 }  // namespace atlas::alignment

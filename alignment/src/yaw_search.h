@@ -25,12 +25,19 @@ namespace atlas::alignment {
 
 // One leveled map as the search sees it.
 struct LeveledMap {
-  const std::vector<Eigen::Vector3f>* points = nullptr;        // working cloud, leveled frame
-  const std::vector<Eigen::Vector3f>* normals = nullptr;       // same size; zero = none
-  const std::vector<Eigen::Vector3f>* free_samples = nullptr;  // leveled frame
-  double free_sample_cell = 0.0;                               // spacing of free_samples, m
-  double point_cell = 0.0;                                     // spacing of points, metres
+  const std::vector<Eigen::Vector3f>* points = nullptr;   // working cloud, leveled frame
+  const std::vector<Eigen::Vector3f>* normals = nullptr;  // same size; zero = none
+  // Free space as columns (FreeColumns below): x, y in the leveled frame, z = samples in it.
+  const std::vector<Eigen::Vector3f>* free_columns = nullptr;
+  double free_sample_cell = 0.0;  // spacing of the free samples, metres
+  double point_cell = 0.0;        // spacing of points, metres
 };
+
+// Free samples (leveled frame, spaced `sample_cell` metres) gathered into columns of half that
+// edge: x, y of each column's centre of mass, z = how many samples it holds. Kept per map so
+// each search need not go through the millions of samples of a large outdoor map again.
+std::vector<Eigen::Vector3f> FreeColumns(const std::vector<Eigen::Vector3f>& samples,
+                                         double sample_cell);
 
 // p_scene_xy = Rz(yaw) * p_model_xy + translation (leveled frames; z comes later).
 struct YawHypothesis {
@@ -49,7 +56,8 @@ struct SearchWindow {
 };
 
 struct YawSearchStats {
-  int yaw_steps = 0;                 // searched (all of the circle, or those in the window)
+  int yaw_steps = 0;                 // yaws correlated, both passes (all, or those in the window)
+  int coarse_yaw_steps = 0;          // of them in the coarse pass (0: none)
   int grid_x = 0, grid_y = 0;        // FFT size
   double cell = 0.0;                 // 2D cell actually used, metres
   bool stopped_early = false;        // out of time before all yaws were tried

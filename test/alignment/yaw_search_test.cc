@@ -18,8 +18,8 @@ using testing::Move;
 
 // A leveled map at the working resolution, built from (moved) geb079 crops.
 struct StageMap {
-  std::vector<Eigen::Vector3f> points, normals, free_samples;
-  LeveledMap view() const { return {&points, &normals, &free_samples, 0.2, 0.08}; }
+  std::vector<Eigen::Vector3f> points, normals, free_columns;
+  LeveledMap view() const { return {&points, &normals, &free_columns, 0.2, 0.08}; }
 };
 
 StageMap MakeMap(const Box& box, const Transform& T_out_map) {
@@ -29,7 +29,7 @@ StageMap MakeMap(const Box& box, const Transform& T_out_map) {
   // The working resolution of the pipeline for an 8 cm map: its own resolution.
   map.points = Move(CropPoints(occupied, box), T_out_map);
   map.normals = EstimateNormals(map.points, 0.2, 5, 2);
-  map.free_samples = Move(CropPoints(free, box), T_out_map);
+  map.free_columns = FreeColumns(Move(CropPoints(free, box), T_out_map), 0.2);
   return map;
 }
 
@@ -37,27 +37,59 @@ double YawErrorDeg(double a, double b) {
   return std::abs(std::remainder(a - b, 2.0 * M_PI)) * 180.0 / M_PI;
 }
 
-class YawSearchTest : public ::testing::TestWithParam<double> {};
+// T_scene_model's yaw and x-y of the crops with the model moved by yaw_deg, and the search's
+// best peaks under `params`.
+struct SearchRun {
+  double truth_yaw = 0.0;
+  Eigen::Vector2d truth_xy = Eigen::Vector2d::Zero();
+  std::vector<YawHypothesis> peaks;
+  YawSearchStats stats;
+};
 
-// The right yaw and x-y come out as the top peak for any yaw (no yaw prior).
-TEST_P(YawSearchTest, TopPeakIsTheTruth) {
-  const double yaw_deg = GetParam();
+SearchRun RunSearch(double yaw_deg, const CorrelationParams& params) {
   // Model frame: p_model = T_model_map p_map (gravity-aligned, so a yaw and a shift only).
   const Transform T_model_map = MakePose(yaw_deg, 0, 0, Eigen::Vector3d(7.0, -12.0, 0.4));
   const StageMap scene = MakeMap(testing::GebSceneBox(), Transform::Identity());
   const StageMap model = MakeMap(testing::GebModelBox(), T_model_map);
-  YawSearchStats stats;
-  const std::vector<YawHypothesis> peaks =
-      YawSearcher(CorrelationParams{})
-          .Search(
-              scene.view(), model.view(), 2, [] { return true; }, &stats);
-  ASSERT_FALSE(peaks.empty());
-  EXPECT_EQ(stats.yaw_steps, 180);
+  SearchRun run;
+  run.peaks = YawSearcher(params).Search(
+      scene.view(), model.view(), 2, [] { return true; }, &run.stats);
   const Transform truth = T_model_map.inverse();  // T_scene_model
-  const double truth_yaw = std::atan2(truth.linear()(1, 0), truth.linear()(0, 0));
-  EXPECT_LT(YawErrorDeg(peaks[0].yaw, truth_yaw), 2.5);
-  EXPECT_LT((peaks[0].translation - truth.translation().head<2>()).norm(), 0.4);
-  for (size_t i = 1; i < peaks.size(); ++i) EXPECT_LE(peaks[i].score, peaks[i - 1].score);
+  run.truth_yaw = std::atan2(truth.linear()(1, 0), truth.linear()(0, 0));
+  run.truth_xy = truth.translation().head<2>();
+  return run;
+}
+
+void ExpectTopPeakIsTheTruth(const SearchRun& run) {
+  ASSERT_FALSE(run.peaks.empty());
+  EXPECT_LT(YawErrorDeg(run.peaks[0].yaw, run.truth_yaw), 2.5);
+  EXPECT_LT((run.peaks[0].translation - run.truth_xy).norm(), 0.4);
+  for (size_t i = 1; i < run.peaks.size(); ++i) {
+    EXPECT_LE(run.peaks[i].score, run.peaks[i - 1].score);
+  }
+}
+
+class YawSearchTest : public ::testing::TestWithParam<double> {};
+
+// The right yaw and x-y come out as the top peak for any yaw (no yaw prior). These crops' images
+// are small, so every yaw is searched at the full resolution.
+TEST_P(YawSearchTest, TopPeakIsTheTruth) {
+  const SearchRun run = RunSearch(GetParam(), CorrelationParams{});
+  EXPECT_EQ(run.stats.coarse_yaw_steps, 0);
+  EXPECT_EQ(run.stats.yaw_steps, 180);
+  ExpectTopPeakIsTheTruth(run);
+}
+
+// With the coarse pass forced on, all 90 coarse yaws are tried and only the fine yaws around the
+// best 16 are searched at the full resolution, and the truth still comes out on top.
+TEST_P(YawSearchTest, CoarseToFineKeepsTheTruthOnTop) {
+  CorrelationParams params;
+  params.coarse_min_cells = 0;
+  const SearchRun run = RunSearch(GetParam(), params);
+  EXPECT_EQ(run.stats.coarse_yaw_steps, 90);
+  EXPECT_GT(run.stats.yaw_steps, 90);
+  EXPECT_LE(run.stats.yaw_steps, 90 + 3 * 16);
+  ExpectTopPeakIsTheTruth(run);
 }
 
 INSTANTIATE_TEST_SUITE_P(Yaws, YawSearchTest, ::testing::Values(35.0, 127.0, 200.0, 301.0));

@@ -41,6 +41,13 @@ struct CorrelationParams {
   double nms_radius = 1.0;            // metres; peaks closer than this (and nms_yaw) are one
   double nms_yaw_deg = 5.0;           // degrees
   int max_grid_side = 512;            // cells; larger maps use a coarser cell automatically
+  // Coarse to fine: all yaws first on images this many times coarser (1: no coarse pass), then
+  // only the fine yaws around the best refine_yaws coarse yaws at the full resolution.
+  int coarse_factor = 2;             // unitless
+  double coarse_yaw_step_deg = 4.0;  // degrees; yaw sampling of the coarse pass
+  int refine_yaws = 16;              // coarse yaws refined (each covers a coarse step of yaw)
+  int coarse_min_cells = 65536;      // cells of the full-resolution FFT grid (256 x 256) below
+                                     // which the coarse pass is skipped
 };
 
 // Height offset per yaw + x-y hypothesis: a vote histogram over z_scene - z_model in shared
