@@ -66,8 +66,8 @@ TEST(PointHashTest, EmptySetFindsNothing) {
 
 // Free columns keep every sample's weight and put each column at its samples' centre of mass.
 TEST(FreeColumnsTest, KeepTheSampleCountAndTheCentre) {
-  const std::vector<Eigen::Vector3f> samples = {{0.02f, 0.02f, 0.0f}, {0.06f, 0.02f, 1.0f},
-                                                {0.02f, 0.06f, 2.0f}, {1.05f, 1.05f, 0.5f}};
+  const std::vector<Eigen::Vector3f> samples = {
+      {0.02f, 0.02f, 0.0f}, {0.06f, 0.02f, 1.0f}, {0.02f, 0.06f, 2.0f}, {1.05f, 1.05f, 0.5f}};
   const std::vector<Eigen::Vector3f> columns = FreeColumns(samples, 0.2);  // 0.1 m columns
   ASSERT_EQ(columns.size(), 2u);
   float total = 0;
