@@ -84,15 +84,13 @@ int PointHash::Nearest(const Eigen::Vector3f& q, float* distance2) const {
   const float radius = static_cast<float>(cell_ / 2);
   float best = radius * radius;
   int best_index = -1;
-  if (const Slot* slot = Find(KeyOf(q))) {
-    for (uint32_t k = slot->begin; k < slot->end; ++k) {
-      const float d2 = ((*points_)[members_[k]] - q).squaredNorm();
-      if (d2 < best) {
-        best = d2;
-        best_index = static_cast<int>(members_[k]);
-      }
+  ForEachCandidate(q, [&](uint32_t k) {
+    const float d2 = ((*points_)[k] - q).squaredNorm();
+    if (d2 < best) {
+      best = d2;
+      best_index = static_cast<int>(k);
     }
-  }
+  });
   if (distance2 != nullptr) *distance2 = best;
   return best_index;
 }
