@@ -4,8 +4,8 @@
 #include <algorithm>
 #include <cmath>
 #include <numeric>
-#include <unordered_map>
 
+#include "key_index.h"
 #include "point_hash.h"
 
 namespace atlas::alignment {
@@ -46,22 +46,19 @@ std::vector<Eigen::Vector3f> OccupiedVoxelCentres(const octomap::OcTree& tree) {
 
 std::vector<Eigen::Vector3f> VoxelDownsample(const std::vector<Eigen::Vector3f>& points,
                                              double cell) {
-  std::unordered_map<uint64_t, std::pair<Eigen::Vector3d, int>> sums;
-  sums.reserve(points.size());
-  std::vector<uint64_t> order;  // first-seen order keeps the output deterministic
+  // Cells numbered in first-seen order keep the output deterministic.
+  KeyIndex cells(points.size() / 4);
+  std::vector<std::pair<Eigen::Vector3d, int>> sums;
   for (const auto& p : points) {
-    const uint64_t key = KeyOf(p, cell);
-    auto [it, inserted] = sums.try_emplace(key, Eigen::Vector3d::Zero(), 0);
-    if (inserted) order.push_back(key);
-    it->second.first += p.cast<double>();
-    ++it->second.second;
+    bool inserted = false;
+    const uint32_t c = cells.Insert(KeyOf(p, cell), &inserted);
+    if (inserted) sums.emplace_back(Eigen::Vector3d::Zero(), 0);
+    sums[c].first += p.cast<double>();
+    ++sums[c].second;
   }
   std::vector<Eigen::Vector3f> out;
-  out.reserve(order.size());
-  for (const uint64_t key : order) {
-    const auto& [sum, count] = sums.at(key);
-    out.push_back((sum / count).cast<float>());
-  }
+  out.reserve(sums.size());
+  for (const auto& [sum, count] : sums) out.push_back((sum / count).cast<float>());
   return out;
 }
 
@@ -88,7 +85,10 @@ std::vector<Eigen::Vector3f> EstimateNormals(const std::vector<Eigen::Vector3f>&
     if (count < min_neighbours) continue;
     const Eigen::Vector3d mean = sum / count;
     const Eigen::Matrix3d cov = sum_sq / count - mean * mean.transpose();
-    Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> solver(cov);
+    // The closed form: several times cheaper than the iterative solver, and in double precision
+    // accurate enough for the smallest eigenvector of a planar patch.
+    Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> solver;
+    solver.computeDirect(cov);
     const Eigen::Vector3d ev = solver.eigenvalues();  // ascending
     // Planar: the smallest spread well below the middle one (not a blob), and the middle one
     // not negligible against the largest (not a line).
@@ -98,25 +98,25 @@ std::vector<Eigen::Vector3f> EstimateNormals(const std::vector<Eigen::Vector3f>&
   return normals;
 }
 
-std::vector<Eigen::Vector3f> FreeSamples(const octomap::OcTree& tree, double cell) {
-  // Keyed by cell and deduplicated by one sort at the end: far cheaper than a hash set for the
-  // millions of samples of a large outdoor map. The index breaks ties so the first sample of a
-  // cell is the one kept, as the leaf order gives it.
-  struct Keyed {
-    uint64_t key;
-    uint32_t index;
-    Eigen::Vector3f p;
-  };
-  std::vector<Keyed> keyed;
-  auto add = [&](const Eigen::Vector3f& p) {
-    keyed.push_back({KeyOf(p, cell), static_cast<uint32_t>(keyed.size()), p});
+void ForEachFreeSample(const octomap::OcTree& tree, double cell,
+                       const std::function<void(const Eigen::Vector3f&)>& visit) {
+  // When the cell is the voxel times a power of two, a leaf larger than a cell is a union of
+  // whole cells that no other leaf touches: its samples need no check for duplicates. That is
+  // most samples of a large outdoor map.
+  const double ratio = std::log2(cell / tree.getResolution());
+  const bool nested = std::abs(ratio - std::round(ratio)) < 1e-6;
+  KeyIndex seen;
+  auto visit_once = [&](const Eigen::Vector3f& p) {
+    bool inserted = false;
+    seen.Insert(KeyOf(p, cell), &inserted);
+    if (inserted) visit(p);  // the first sample of a cell in leaf order
   };
   for (auto it = tree.begin_leafs(), end = tree.end_leafs(); it != end; ++it) {
     if (tree.isNodeOccupied(*it)) continue;
     const double size = it.getSize();
     const Eigen::Vector3d centre(it.getX(), it.getY(), it.getZ());
     if (size <= cell) {
-      add(centre.cast<float>());
+      visit_once(centre.cast<float>());
       continue;
     }
     const int n = static_cast<int>(std::ceil(size / cell - 1e-6));
@@ -125,18 +125,22 @@ std::vector<Eigen::Vector3f> FreeSamples(const octomap::OcTree& tree, double cel
     for (int i = 0; i < n; ++i) {
       for (int j = 0; j < n; ++j) {
         for (int k = 0; k < n; ++k) {
-          add((corner + step * Eigen::Vector3d(i + 0.5, j + 0.5, k + 0.5)).cast<float>());
+          const Eigen::Vector3f p =
+              (corner + step * Eigen::Vector3d(i + 0.5, j + 0.5, k + 0.5)).cast<float>();
+          if (nested) {
+            visit(p);
+          } else {
+            visit_once(p);
+          }
         }
       }
     }
   }
-  std::sort(keyed.begin(), keyed.end(), [](const Keyed& a, const Keyed& b) {
-    return a.key != b.key ? a.key < b.key : a.index < b.index;
-  });
+}
+
+std::vector<Eigen::Vector3f> FreeSamples(const octomap::OcTree& tree, double cell) {
   std::vector<Eigen::Vector3f> samples;
-  for (size_t i = 0; i < keyed.size(); ++i) {
-    if (i == 0 || keyed[i].key != keyed[i - 1].key) samples.push_back(keyed[i].p);
-  }
+  ForEachFreeSample(tree, cell, [&](const Eigen::Vector3f& p) { samples.push_back(p); });
   return samples;
 }
 

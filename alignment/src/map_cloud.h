@@ -8,6 +8,7 @@
 
 #include <Eigen/Core>
 #include <cstdint>
+#include <functional>
 #include <vector>
 
 namespace atlas::alignment {
@@ -31,7 +32,11 @@ std::vector<Eigen::Vector3f> VoxelDownsample(const std::vector<Eigen::Vector3f>&
 std::vector<Eigen::Vector3f> EstimateNormals(const std::vector<Eigen::Vector3f>& points,
                                              double radius, int min_neighbours, int threads);
 
-// Free space sampled every `cell` metres (one sample per cell covered by a free leaf).
+// Free space sampled every `cell` metres (one sample per cell covered by a free leaf), each
+// sample passed to `visit` once, in leaf order.
+void ForEachFreeSample(const octomap::OcTree& tree, double cell,
+                       const std::function<void(const Eigen::Vector3f&)>& visit);
+// The same samples in one vector.
 std::vector<Eigen::Vector3f> FreeSamples(const octomap::OcTree& tree, double cell);
 
 // Integer cell coordinates packed into one key (21 bits per axis, offset so negatives work).

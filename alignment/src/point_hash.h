@@ -1,6 +1,6 @@
 // Nearest-neighbour queries within a fixed radius on a fixed point set, for ICP's inner loop.
 // Cells are twice the radius and each point is listed in every cell its radius ball reaches, so a
-// query reads the one cell it falls in: one probe of an open-addressing table, then a short scan.
+// query reads the one cell it falls in: one probe of a KeyIndex, then a short scan.
 //
 // Thread safety: immutable after construction; Nearest() may be called concurrently.
 #pragma once
@@ -8,6 +8,8 @@
 #include <Eigen/Core>
 #include <cstdint>
 #include <vector>
+
+#include "key_index.h"
 
 namespace atlas::alignment {
 
@@ -22,28 +24,22 @@ class PointHash {
   // checks the distance.
   template <typename F>
   void ForEachCandidate(const Eigen::Vector3f& q, F&& f) const {
-    if (const Slot* slot = Find(KeyOf(q))) {
-      for (uint32_t k = slot->begin; k < slot->end; ++k) f(members_[k]);
-    }
+    const int64_t cell = cells_.Find(KeyOf(q));
+    if (cell < 0) return;
+    for (uint32_t k = begin_[cell]; k < begin_[cell + 1]; ++k) f(members_[k]);
   }
 
  private:
-  struct Slot {
-    uint64_t key = kEmpty;
-    uint32_t begin = 0, end = 0;  // range of members_
-  };
-  static constexpr uint64_t kEmpty = ~uint64_t{0};
-
   uint64_t KeyOf(const Eigen::Vector3f& q) const;
-  const Slot* Find(uint64_t key) const;
-  void Build(std::vector<std::pair<uint64_t, uint32_t>> keyed);
+  // Groups the (cell index, point index) listings by cell, in point order within a cell.
+  void Build(const std::vector<std::pair<uint32_t, uint32_t>>& listed);
 
   const std::vector<Eigen::Vector3f>* points_;  // not owned
   double cell_;
   float inv_cell_;
+  KeyIndex cells_;                 // cell key -> cell index
+  std::vector<uint32_t> begin_;    // cell i's members are members_[begin_[i], begin_[i + 1])
   std::vector<uint32_t> members_;  // point indices, grouped by cell
-  std::vector<Slot> slots_;        // size a power of two, at most half full
-  uint64_t mask_ = 0;
 };
 
 }  // namespace atlas::alignment

@@ -63,8 +63,10 @@ absl::StatusOr<std::unique_ptr<YawMap>> PrepareYawMap(const octomap::OcTree& tre
   const Eigen::Matrix3f R = map->leveling.R_level_map.cast<float>();
   map->points_level = Rotate(R, map->points);
   map->normals_level = Rotate(R, map->normals);
-  map->free_columns_level =
-      FreeColumns(Rotate(R, FreeSamples(tree, map->free_sample_cell)), map->free_sample_cell);
+  FreeColumnBuilder free_columns(map->free_sample_cell);
+  ForEachFreeSample(tree, map->free_sample_cell,
+                    [&](const Eigen::Vector3f& p) { free_columns.Add(R * p); });
+  map->free_columns_level = free_columns.Columns();
   map->verify_level = Rotate(R, map->verify.sample);
   map->centroid = Centroid(map->points);
   return map;

@@ -6,7 +6,6 @@
 #include <cmath>
 #include <complex>
 #include <optional>
-#include <unordered_map>
 #include <unsupported/Eigen/FFT>
 
 #include "map_cloud.h"
@@ -62,39 +61,6 @@ class Fft2d {
   Eigen::FFT<float> fft_;
   std::vector<Complex> row_, col_in_, col_out_;
 };
-
-// A weighted 2D point: a column of wall surface or free space.
-struct Column {
-  Eigen::Vector2f xy;
-  float weight;  // metres of wall height (wall columns) or of free height (free columns)
-};
-
-// Aggregates weighted xy positions on a fine grid so that rotating them per yaw is cheap.
-std::vector<Column> Aggregate(const std::vector<Column>& raw, double fine_cell) {
-  std::unordered_map<uint64_t, std::pair<Eigen::Vector3d, double>> cells;  // sum w*xy, sum w
-  cells.reserve(raw.size());
-  for (const auto& c : raw) {
-    const uint64_t key = PackCell(static_cast<int64_t>(std::floor(c.xy.x() / fine_cell)),
-                                  static_cast<int64_t>(std::floor(c.xy.y() / fine_cell)), 0);
-    // try_emplace with explicit zeros: a default Eigen vector is uninitialised.
-    auto& [sum, w] = cells.try_emplace(key, Eigen::Vector3d::Zero(), 0.0).first->second;
-    sum += Eigen::Vector3d(c.xy.x() * c.weight, c.xy.y() * c.weight, 0.0);
-    w += c.weight;
-  }
-  std::vector<Column> out;
-  out.reserve(cells.size());
-  for (const auto& [key, value] : cells) {
-    if (value.second <= 0) continue;
-    out.push_back({Eigen::Vector2f(static_cast<float>(value.first.x() / value.second),
-                                   static_cast<float>(value.first.y() / value.second)),
-                   static_cast<float>(value.second)});
-  }
-  // unordered_map order is not portable: sort for determinism.
-  std::sort(out.begin(), out.end(), [](const Column& a, const Column& b) {
-    return a.xy.x() != b.xy.x() ? a.xy.x() < b.xy.x() : a.xy.y() < b.xy.y();
-  });
-  return out;
-}
 
 void WallAndFreeColumns(const LeveledMap& map, const CorrelationParams& p, double cell,
                         std::vector<Column>* walls, std::vector<Column>* frees) {
@@ -569,15 +535,17 @@ std::vector<int> CoarseToFineYaws(const LeveledMap& scene, const LeveledMap& mod
 
 }  // namespace
 
+std::vector<Eigen::Vector3f> FreeColumnBuilder::Columns() const {
+  std::vector<Eigen::Vector3f> out;
+  for (const Column& c : sums_.Columns()) out.emplace_back(c.xy.x(), c.xy.y(), c.weight);
+  return out;
+}
+
 std::vector<Eigen::Vector3f> FreeColumns(const std::vector<Eigen::Vector3f>& samples,
                                          double sample_cell) {
-  std::vector<Column> raw;
-  raw.reserve(samples.size());
-  for (const auto& q : samples) raw.push_back({q.head<2>(), 1.0f});
-  std::vector<Eigen::Vector3f> out;
-  for (const Column& c : Aggregate(raw, sample_cell / 2))
-    out.emplace_back(c.xy.x(), c.xy.y(), c.weight);
-  return out;
+  FreeColumnBuilder builder(sample_cell);
+  for (const auto& q : samples) builder.Add(q);
+  return builder.Columns();
 }
 
 std::vector<YawHypothesis> YawSearcher::Search(const LeveledMap& scene, const LeveledMap& model,

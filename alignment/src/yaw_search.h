@@ -20,6 +20,7 @@
 #include <vector>
 
 #include "atlas/alignment/yaw_search_params.h"
+#include "column_sums.h"
 
 namespace atlas::alignment {
 
@@ -35,7 +36,19 @@ struct LeveledMap {
 
 // Free samples (leveled frame, spaced `sample_cell` metres) gathered into columns of half that
 // edge: x, y of each column's centre of mass, z = how many samples it holds. Kept per map so
-// each search need not go through the millions of samples of a large outdoor map again.
+// each search need not go through the millions of samples of a large outdoor map again; taken
+// one sample at a time so those samples need not be held at once either.
+class FreeColumnBuilder {
+ public:
+  explicit FreeColumnBuilder(double sample_cell) : sums_(sample_cell / 2) {}
+  void Add(const Eigen::Vector3f& sample) { sums_.Add(sample.head<2>(), 1.0f); }
+  std::vector<Eigen::Vector3f> Columns() const;
+
+ private:
+  ColumnSums sums_;
+};
+
+// All of `samples` through one FreeColumnBuilder.
 std::vector<Eigen::Vector3f> FreeColumns(const std::vector<Eigen::Vector3f>& samples,
                                          double sample_cell);
 
