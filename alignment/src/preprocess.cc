@@ -21,7 +21,11 @@ namespace {
 double InteriorFraction(const StageCloud& cloud, const pcl::Indices& inliers) {
   const double cell = EffectiveResolution(cloud);
   std::unordered_set<int64_t> cells;
-  auto key = [](int64_t x, int64_t y) { return (x << 32) ^ (y & 0xFFFFFFFF); };
+  // Shifted as unsigned: a left shift of a negative cell index is undefined behaviour.
+  auto key = [](int64_t x, int64_t y) {
+    return static_cast<int64_t>((static_cast<uint64_t>(x) << 32) ^
+                                (static_cast<uint64_t>(y) & 0xFFFFFFFFu));
+  };
   for (const auto i : inliers) {
     cells.insert(key(static_cast<int64_t>(std::floor(cloud.points[i].x() / cell)),
                      static_cast<int64_t>(std::floor(cloud.points[i].y() / cell))));
