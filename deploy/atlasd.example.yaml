@@ -44,6 +44,12 @@ log_level: "info"
 # the jobs re-queued for the next start.
 shutdown_grace_seconds: 10
 
+# Several atlasd nodes on one PostgreSQL atlas: a job is leased to the node running it for
+# job_lease_seconds and renewed every job_lease_renew_seconds; the jobs of a node that dies are
+# taken by the others once their leases run out. Unused with an SQLite file.
+job_lease_seconds: 30
+job_lease_renew_seconds: 5
+
 # How the worker pool aligns every upload.
 align:
   # One of: default, yaw-search, thesis-sacia-icp, thesis-gcc-icp, ... (atlasctl align --help).

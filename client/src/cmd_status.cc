@@ -8,6 +8,45 @@
 namespace atlas::client {
 namespace {
 
+// The nodes of a PostgreSQL atlas with the jobs each holds (nothing for the only atlasd).
+nlohmann::json NodesJson(const v1::GetStatusResponse& s) {
+  nlohmann::json nodes = nlohmann::json::array();
+  for (const v1::NodeStatus& node : s.nodes()) {
+    nlohmann::json jobs = nlohmann::json::array();
+    for (const v1::Job& job : node.jobs()) {
+      jobs.push_back({{"job_id", job.job_id()},
+                      {"submap_id", job.submap_id()},
+                      {"stage", job.stage()},
+                      {"lease_expiry_unix_ms", job.lease_expiry_unix_ms()}});
+    }
+    nodes.push_back({{"node_id", node.node_id()},
+                     {"host", node.host()},
+                     {"pid", node.pid()},
+                     {"address", node.address()},
+                     {"started_unix_ms", node.started_unix_ms()},
+                     {"heartbeat_unix_ms", node.heartbeat_unix_ms()},
+                     {"alive", node.alive()},
+                     {"jobs", jobs}});
+  }
+  return nodes;
+}
+
+void PrintNodes(const v1::GetStatusResponse& s, int64_t now_ms) {
+  if (s.node_id().empty()) return;
+  std::cout << "node:       " << s.node_id() << " (job leases " << s.job_lease_ms() / 1000.0
+            << " s)\n";
+  for (const v1::NodeStatus& node : s.nodes()) {
+    std::cout << "  node " << node.node_id() << " at " << node.address() << ": "
+              << (node.alive() ? "alive" : "silent") << ", heartbeat "
+              << (now_ms - node.heartbeat_unix_ms()) / 1000.0 << " s ago, " << node.jobs_size()
+              << " job(s)\n";
+    for (const v1::Job& job : node.jobs()) {
+      std::cout << "    job " << job.job_id() << " " << job.submap_id() << " [" << job.stage()
+                << "] lease " << (job.lease_expiry_unix_ms() - now_ms) / 1000.0 << " s left\n";
+    }
+  }
+}
+
 int RunStatus(const GlobalOptions& globals, bool json) {
   std::unique_ptr<AtlasClient> client = MakeClient(globals);
   absl::StatusOr<HealthState> health = client->CheckHealth();
@@ -39,6 +78,11 @@ int RunStatus(const GlobalOptions& globals, bool json) {
                            {"cache_capacity_bytes", s->cache_capacity_bytes()},
                            {"started_unix_ms", s->started_unix_ms()},
                            {"uptime_seconds", uptime_s}};
+    if (!s->node_id().empty()) {
+      root["node_id"] = s->node_id();
+      root["job_lease_ms"] = s->job_lease_ms();
+      root["nodes"] = NodesJson(*s);
+    }
     std::cout << root.dump(2) << std::endl;
   } else {
     std::cout << "server:     " << globals.server << "\n"
@@ -53,6 +97,7 @@ int RunStatus(const GlobalOptions& globals, bool json) {
               << s->cache_capacity_bytes() / (1024.0 * 1024.0) << " MiB\n"
               << "started:    " << FormatUnixMs(s->started_unix_ms()) << " (up " << uptime_s
               << " s)" << std::endl;
+    PrintNodes(*s, now_ms);
   }
   // Scripts probe with `atlasctl status`: only a serving (or health-less) server is success.
   if (health.ok() && *health != HealthState::kServing) {

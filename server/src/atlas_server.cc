@@ -57,7 +57,14 @@ absl::StatusOr<std::unique_ptr<AtlasServer>> AtlasServer::Start(
   server->lock_ = std::move(*lock);
   storage::AtlasDb::Params db_params;
   db_params.path = config.db;
-  db_params.exclusive = true;  // one atlasd per PostgreSQL atlas until jobs are leased
+  const bool several_nodes = storage::AtlasDb::IsPostgresUrl(config.db);
+  const auto lease_ms = static_cast<int64_t>(config.job_lease_seconds * 1000.0);
+  if (several_nodes) {
+    // One node of several: they share the serving lock that a migrate takes alone.
+    db_params.serving = storage::AtlasDb::Params::Serving::kShared;
+    db_params.node_id = NewNodeId();
+    db_params.job_lease_ms = lease_ms;
+  }
   auto db = storage::AtlasDb::Open(db_params);
   if (!db.ok()) {
     return absl::Status(db.status().code(), absl::StrCat("cannot open database ", config.db, ": ",
@@ -80,6 +87,9 @@ absl::StatusOr<std::unique_ptr<AtlasServer>> AtlasServer::Start(
   params.jobs.threads_per_alignment = config.align.threads_per_alignment;
   params.pose_graph = config.graph;
   params.db_path = config.db;
+  params.node_id = db_params.node_id;
+  params.job_lease_ms = lease_ms;
+  params.node.renew_seconds = config.job_lease_renew_seconds;
   server->coordinator_ =
       std::make_unique<Coordinator>(params, std::move(*db), std::move(*aligner), logger);
   if (auto status = server->coordinator_->Start(); !status.ok()) return status;
@@ -111,12 +121,18 @@ absl::StatusOr<std::unique_ptr<AtlasServer>> AtlasServer::Start(
   if (auto* health = server->server_->GetHealthCheckService()) health->SetServingStatus(true);
   server->port_ = selected_port;
   server->address_ = absl::StrCat(host_port->host, ":", selected_port);
+  // Its destructor stops what started when joining fails.
+  if (auto status = server->coordinator_->JoinCluster(server->address_); !status.ok()) {
+    return status;
+  }
   logger->info(
-      "event=started listen={} db={} workers={} threads_per_alignment={} align_method={} "
+      "event=started listen={} db={} node_id={} workers={} threads_per_alignment={} "
+      "align_method={} "
       "queue_capacity={} cache_bytes={} auth={} tokens={} tls={} client_certificates={}",
-      server->address_, config.db, params.workers, params.jobs.threads_per_alignment,
-      config.align.method, params.queue_capacity, params.cache_bytes, config.auth ? "on" : "off",
-      config.tokens.size(), config.tls.enabled() ? "on" : "off",
+      server->address_, config.db, params.node_id, params.workers,
+      params.jobs.threads_per_alignment, config.align.method, params.queue_capacity,
+      params.cache_bytes, config.auth ? "on" : "off", config.tokens.size(),
+      config.tls.enabled() ? "on" : "off",
       config.tls.requires_client_certificates() ? "required" : "no");
   return server;
 }

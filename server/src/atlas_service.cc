@@ -12,6 +12,7 @@
 #include "atlas/server/error_mapping.h"
 #include "atlas/server/grid_conversions.h"
 #include "atlas/server/id_check.h"
+#include "atlas/server/node_status.h"
 
 namespace atlas::server {
 namespace {
@@ -342,6 +343,11 @@ grpc::Status AtlasServiceImpl::GetStatus(grpc::ServerContext* context,
   response->set_cache_bytes(coordinator_.cache().bytes());
   response->set_cache_capacity_bytes(coordinator_.cache().capacity_bytes());
   response->set_started_unix_ms(started_unix_ms_);
+  FillNodeStatus(*status,
+                 std::chrono::duration_cast<std::chrono::milliseconds>(
+                     std::chrono::system_clock::now().time_since_epoch())
+                     .count(),
+                 *response);
   return grpc::Status::OK;
 }
 

@@ -19,6 +19,14 @@ absl::Status AtlasView::Refresh(storage::AtlasDb& db, bool notify) {
     stale_ = true;
     return status;
   };
+  // Read before the graph: a change committed meanwhile leaves the counts behind it, so the
+  // next Current() rebuilds again rather than missing it.
+  storage::AtlasDb::ChangeCounts counts;
+  if (track_changes_) {
+    auto read = db.ReadChangeCounts();
+    if (!read.ok()) return fail(read.status());
+    counts = *read;
+  }
   auto submaps = db.ListLatestSubmaps();
   if (!submaps.ok()) return fail(submaps.status());
   auto edges = db.ListEdges();
@@ -35,6 +43,7 @@ absl::Status AtlasView::Refresh(storage::AtlasDb& db, bool notify) {
     model_ = std::move(model);
     ++generation_;
     stale_ = false;
+    counts_ = counts;
     if (notify) listener = listener_;
   }
   if (listener) listener();
@@ -49,10 +58,16 @@ std::shared_ptr<const GraphModel> AtlasView::Snapshot() const {
 absl::StatusOr<std::shared_ptr<const GraphModel>> AtlasView::Current(LockedDb& db) {
   {
     std::lock_guard<std::mutex> lock(mutex_);
-    if (!stale_) return model_;
+    if (!stale_ && !track_changes_) return model_;
   }
   return db.With(
       [this](storage::AtlasDb& connection) -> absl::StatusOr<std::shared_ptr<const GraphModel>> {
+        if (track_changes_) {
+          auto counts = connection.ReadChangeCounts();
+          if (!counts.ok()) return counts.status();
+          std::lock_guard<std::mutex> lock(mutex_);
+          if (!stale_ && *counts == counts_) return model_;
+        }
         if (absl::Status status = Refresh(connection); !status.ok()) return status;
         return Snapshot();
       });

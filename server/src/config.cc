@@ -95,6 +95,12 @@ const std::vector<KeySpec>& Keys() {
       {"shutdown_grace_seconds", "--shutdown-grace-seconds",
        "on SIGINT/SIGTERM, seconds running jobs get before they are cancelled and re-queued",
        [](ServerConfig& c) -> FieldRef { return &c.shutdown_grace_seconds; }, 0, 86400},
+      {"job_lease_seconds", "--job-lease-seconds",
+       "PostgreSQL nodes: seconds a job stays leased to its node without renewal",
+       [](ServerConfig& c) -> FieldRef { return &c.job_lease_seconds; }, 0.2, 86400},
+      {"job_lease_renew_seconds", "--job-lease-renew-seconds",
+       "PostgreSQL nodes: seconds between lease renewals (below job_lease_seconds)",
+       [](ServerConfig& c) -> FieldRef { return &c.job_lease_renew_seconds; }, 0.05, 86400},
       {"cores", "--cores", "cores atlasd may use (0 = all of the machine's)",
        [](ServerConfig& c) -> FieldRef { return &c.cores; }, 0, 4096},
       {"align.method", "--align-method", "alignment method of the worker pool",
@@ -464,6 +470,11 @@ absl::Status ValidateConfig(const ServerConfig& config) {
   if (config.db.empty()) return BadKey("db", "must not be empty");
   if (auto status = storage::AtlasDb::CheckPath(config.db); !status.ok()) {
     return BadKey("db", std::string(status.message()));
+  }
+  if (config.job_lease_renew_seconds >= config.job_lease_seconds) {
+    return BadKey("job_lease_renew_seconds",
+                  absl::StrCat("must be below job_lease_seconds (", config.job_lease_seconds,
+                               "), or leases run out between renewals"));
   }
   if (LogLevels().count(config.log_level) == 0) {
     return BadKey("log_level", absl::StrCat("'", config.log_level,

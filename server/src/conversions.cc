@@ -200,6 +200,8 @@ v1::Job JobToProto(const storage::JobRecord& job) {
   out.set_created_unix_ms(job.created_unix_ms);
   out.set_updated_unix_ms(job.updated_unix_ms);
   out.set_kind(job.kind == storage::JobKind::kRealign ? v1::JOB_KIND_REALIGN : v1::JOB_KIND_UPLOAD);
+  out.set_owner_node(job.owner_node);
+  out.set_lease_expiry_unix_ms(job.lease_expiry_unix_ms);
   return out;
 }
 

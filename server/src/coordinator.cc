@@ -83,6 +83,7 @@ Coordinator::Coordinator(const Params& params, std::unique_ptr<storage::AtlasDb>
       optimizer_(params.pose_graph, db_, view_, pool_, logger_),
       pool_(WorkerPool::Params{params.workers, params.queue_capacity}) {
   view_.SetChangeListener([this] { optimizer_.Request(); });
+  if (!params_.node_id.empty()) view_.TrackChanges();
 }
 
 Coordinator::~Coordinator() { Shutdown(std::chrono::milliseconds(0)); }
@@ -92,6 +93,8 @@ absl::Status Coordinator::Start() {
   auto pending =
       db_.With([this](storage::AtlasDb& db) -> absl::StatusOr<std::vector<storage::JobRecord>> {
         if (auto status = view_.Refresh(db); !status.ok()) return status;
+        // Other nodes may be running the jobs of the atlas: only expired leases are taken.
+        if (!params_.node_id.empty()) return std::vector<storage::JobRecord>();
         return db.RequeueUnfinishedJobs();
       });
   if (!pending.ok()) return pending.status();
@@ -124,11 +127,19 @@ void Coordinator::Shutdown(std::chrono::milliseconds grace) {
   stopping_ = true;
   optimizer_.Stop();
   events_.Close();
+  if (keeper_) keeper_->StopTakeovers();  // the leases are still renewed while jobs end
   if (!pool_.WaitIdle(grace)) {
     logger_->warn("event=shutdown_grace_expired in_flight={} action=cancel", pool_.in_flight());
     cancel_.Cancel();
   }
   pool_.Join();
+  if (keeper_) {
+    keeper_->Stop();
+    // The jobs this node leaves unfinished go to the other nodes now, not after their leases.
+    if (absl::Status left = keeper_->Leave(); !left.ok()) {
+      logger_->warn("event=node_leave_failed error=\"{}\"", std::string(left.message()));
+    }
+  }
 }
 
 absl::Status Coordinator::CheckUploadSize(uint64_t bytes) const {
@@ -320,9 +331,21 @@ absl::StatusOr<std::vector<storage::JobRecord>> Coordinator::ListJobs(bool activ
 absl::StatusOr<Coordinator::StatusSnapshot> Coordinator::Status() {
   auto graph = Graph();
   if (!graph.ok()) return graph.status();
-  auto counts = db_.With([](storage::AtlasDb& db) { return db.CountAll(); });
-  if (!counts.ok()) return counts.status();
   StatusSnapshot snapshot;
+  auto counts = db_.With([&](storage::AtlasDb& db) -> absl::StatusOr<storage::AtlasDb::Counts> {
+    if (!params_.node_id.empty()) {
+      auto nodes = db.ListNodes();
+      if (!nodes.ok()) return nodes.status();
+      snapshot.nodes = std::move(*nodes);
+      auto jobs = db.ListJobs(/*active_only=*/true);
+      if (!jobs.ok()) return jobs.status();
+      snapshot.active_jobs = std::move(*jobs);
+    }
+    return db.CountAll();
+  });
+  if (!counts.ok()) return counts.status();
+  snapshot.node_id = params_.node_id;
+  snapshot.job_lease_ms = params_.node_id.empty() ? 0 : params_.job_lease_ms;
   snapshot.counts = *counts;
   snapshot.queued_jobs = static_cast<uint32_t>(counts->jobs_queued);
   snapshot.running_jobs = static_cast<uint32_t>(counts->jobs_running);

@@ -113,12 +113,19 @@ absl::StatusOr<std::string> JobRunner::Link(JobContext& context) {
     given = *stored;
   }
   for (int attempt = 1; attempt <= kCommitAttempts; ++attempt) {
+    // Plan on the newest graph: on several nodes, another node may have written since.
+    if (auto current = services_.view.Current(services_.db); !current.ok()) {
+      return current.status();
+    }
     PathOutcome outcome;
     if (auto status = Plan(context, given, outcome); !status.ok()) return status;
     ReplaceRepeatedEdges(context, outcome);
     context.Stage("commit");
+    // The job ends done in the commit itself: a node that lost the job's lease writes nothing.
+    outcome.commit.job_id = context.job().job_id;
+    outcome.commit.job_reason = absl::StrJoin(outcome.summary, "; ");
     auto committed = CommitAndPublish(services_, outcome.commit);
-    if (committed.ok()) return absl::StrJoin(outcome.summary, "; ");
+    if (committed.ok()) return outcome.commit.job_reason;
     if (!MayRetryCommit(committed.status())) return committed.status();
     auto latest = services_.db.With(
         [&](storage::AtlasDb& db) { return db.GetSubmap(context.submap().submap_id); });

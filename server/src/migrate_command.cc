@@ -73,7 +73,8 @@ int RunMigrateCommand(int argc, const char* const* argv, std::ostream& out, std:
   }
   storage::AtlasDb::Params source_params;
   source_params.path = args.from;
-  source_params.exclusive = true;  // a PostgreSQL source served by an atlasd is refused too
+  // A PostgreSQL source served by an atlasd node is refused too.
+  source_params.serving = storage::AtlasDb::Params::Serving::kExclusive;
   auto source = storage::AtlasDb::Open(source_params);
   if (!source.ok()) {
     err << "atlasd migrate: cannot open the source: " << source.status().message() << "\n";

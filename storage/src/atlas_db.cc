@@ -28,6 +28,11 @@ using internal::Statement;
 using internal::WriteScope;
 
 absl::StatusOr<std::unique_ptr<AtlasDb>> internal::SqliteAtlasDb::Open(const Params& params) {
+  if (!params.node_id.empty()) {
+    return absl::InvalidArgumentError(
+        "storage: an SQLite atlas is served by one atlasd; node ids and job leases need a "
+        "PostgreSQL atlas");
+  }
   internal::Connection::Params connection_params;
   connection_params.path = params.path;
   connection_params.busy_timeout_ms = params.busy_timeout_ms;

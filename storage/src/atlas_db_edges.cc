@@ -5,6 +5,7 @@
 #include "atlas/storage/atlas_db.h"
 #include "clock.h"
 #include "edge_table.h"
+#include "job_table.h"
 #include "sqlite_atlas_db.h"
 #include "status_macros.h"
 #include "str_cat.h"
@@ -139,6 +140,10 @@ absl::StatusOr<std::vector<EdgeRecord>> internal::SqliteAtlasDb::CommitEdges(
   const int64_t now_ms = internal::NowUnixMs();
   ATLAS_STORAGE_ASSIGN_OR_RETURN(WriteScope scope, WriteScope::Begin(db));
   ATLAS_STORAGE_RETURN_IF_ERROR(CheckStillLatest(db, commit.expect_latest));
+  if (commit.job_id != 0) {
+    ATLAS_STORAGE_RETURN_IF_ERROR(internal::UpdateJobRow(db, commit.job_id, JobState::kDone, "done",
+                                                         commit.job_reason, now_ms));
+  }
   for (const int64_t edge_id : commit.remove) {
     ATLAS_STORAGE_RETURN_IF_ERROR(internal::DeleteEdgeRow(db, edge_id));
   }

@@ -36,10 +36,11 @@ absl::StatusOr<JobRecord> InsertQueuedJob(sqlite3* db, std::string_view submap_i
 absl::StatusOr<JobRecord> SelectJob(sqlite3* db, uint64_t job_id) {
   ATLAS_STORAGE_ASSIGN_OR_RETURN(
       Statement query,
-      Statement::Prepare(db,
-                         "SELECT job_id, submap_id, version, state, stage, reason, created_ms, "
-                         "updated_ms, kind FROM jobs WHERE job_id = ?1",
-                         Cat("get job ", job_id)));
+      Statement::Prepare(
+          db,
+          "SELECT job_id, submap_id, version, state, stage, reason, created_ms, "
+          "updated_ms, kind, owner_node, lease_expiry_ms FROM jobs WHERE job_id = ?1",
+          Cat("get job ", job_id)));
   query.BindInt64(1, static_cast<int64_t>(job_id));
   ATLAS_STORAGE_ASSIGN_OR_RETURN(const bool row, query.Step());
   if (!row) return absl::NotFoundError(Cat("storage: job ", job_id, " not found"));
@@ -52,7 +53,8 @@ absl::StatusOr<std::vector<JobRecord>> SelectJobs(sqlite3* db, bool active_only)
       Statement::Prepare(
           db,
           "SELECT job_id, submap_id, version, state, stage, reason, created_ms, "
-          "updated_ms, kind FROM jobs WHERE ?1 = 0 OR state IN (?2, ?3) ORDER BY job_id",
+          "updated_ms, kind, owner_node, lease_expiry_ms FROM jobs WHERE ?1 = 0 OR state IN "
+          "(?2, ?3) ORDER BY job_id",
           active_only ? "list active jobs" : "list jobs"));
   query.BindInt64(1, active_only ? 1 : 0).BindInt64(2, kQueued).BindInt64(3, kRunning);
   std::vector<JobRecord> jobs;

@@ -177,6 +177,24 @@ CREATE TABLE pose_set_suspects (
 
 PRAGMA user_version = 3;
 )sql"},
+    // Several atlasd nodes share a PostgreSQL atlas (its version 4 adds the same tables and
+    // columns). An SQLite file is served by one atlasd: nodes stays empty and jobs are never
+    // leased, but the columns exist so an atlas copies between backends as it is.
+    {4, R"sql(
+CREATE TABLE nodes (
+  node_id      TEXT PRIMARY KEY NOT NULL CHECK (length(node_id) > 0),
+  host         TEXT NOT NULL,
+  pid          INTEGER NOT NULL,
+  address      TEXT NOT NULL,
+  started_ms   INTEGER NOT NULL,
+  heartbeat_ms INTEGER NOT NULL
+) STRICT;
+
+ALTER TABLE jobs ADD COLUMN owner_node TEXT NOT NULL DEFAULT '';
+ALTER TABLE jobs ADD COLUMN lease_expiry_ms INTEGER NOT NULL DEFAULT 0;
+
+PRAGMA user_version = 4;
+)sql"},
 };
 
 }  // namespace atlas::storage::internal

@@ -1,7 +1,7 @@
 // The PostgreSQL backend of AtlasDb: one libpq connection to a database that several atlasd
 // nodes may share. Writes run one at a time across all connections (pg_transaction.h).
-// Its calls are spread over pg_submaps.cc (opening, submaps, deletes, pins, counts), pg_edges.cc
-// and pg_jobs_poses.cc.
+// Its calls are spread over pg_submaps.cc (opening, submaps, deletes, pins, counts), pg_edges.cc,
+// pg_jobs_poses.cc and pg_nodes.cc (nodes, job leases, change notices).
 //
 // Thread safety: NOT thread-safe, like AtlasDb.
 #pragma once
@@ -11,6 +11,7 @@
 
 #include "atlas/storage/atlas_db.h"
 #include "pg_connection.h"
+#include "pg_rows.h"
 
 namespace atlas::storage::internal {
 
@@ -51,14 +52,25 @@ class PgAtlasDb final : public AtlasDb {
   using AtlasDb::Backup;
   absl::StatusOr<BackupReport> Backup(const std::string& dest_path, const BackupParams& params,
                                       const BackupStop& stop) override;
+  absl::Status RegisterNode(const NodeRecord& node) override;
+  absl::StatusOr<std::vector<NodeRecord>> ListNodes() override;
+  absl::StatusOr<uint32_t> RenewLeases(int64_t forget_after_ms) override;
+  absl::StatusOr<std::vector<JobRecord>> TakeExpiredJobs(int limit) override;
+  absl::Status LeaveCluster() override;
+  absl::StatusOr<std::vector<JobChange>> WaitJobChanges(int timeout_ms) override;
+  absl::StatusOr<ChangeCounts> ReadChangeCounts() override;
   absl::StatusOr<Counts> CountAll() override;
 
  private:
-  explicit PgAtlasDb(std::unique_ptr<PgConnection> connection)
-      : connection_(std::move(connection)) {}
+  PgAtlasDb(std::unique_ptr<PgConnection> connection, PgNode node)
+      : connection_(std::move(connection)), node_(std::move(node)) {}
   PgConnection& pg() const { return *connection_; }
+  // FAILED_PRECONDITION unless this connection works for a node.
+  absl::Status CheckNode(std::string_view what) const;
 
   std::unique_ptr<PgConnection> connection_;
+  const PgNode node_;
+  bool listening_ = false;
 };
 
 }  // namespace atlas::storage::internal

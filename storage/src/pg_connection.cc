@@ -1,7 +1,9 @@
 #include "pg_connection.h"
 
 #include <libpq-fe.h>
+#include <poll.h>
 
+#include <cerrno>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
@@ -166,14 +168,53 @@ PgConnection::~PgConnection() { PQfinish(conn_); }
 
 // Session-scoped: the server releases it when the connection ends, however the process ends.
 absl::Status PgConnection::TakeServingLock() {
+  const bool shared = params_.serving == AtlasServing::kShared;
   PgArgs key;
   key.Int(kAtlasServingLockKey);
-  ATLAS_STORAGE_ASSIGN_OR_RETURN(PgResult taken, Exec("SELECT pg_try_advisory_lock($1::bigint)",
-                                                      key, "take the atlas's serving lock"));
+  ATLAS_STORAGE_ASSIGN_OR_RETURN(PgResult taken,
+                                 Exec(shared ? "SELECT pg_try_advisory_lock_shared($1::bigint)"
+                                             : "SELECT pg_try_advisory_lock($1::bigint)",
+                                      key, "take the atlas's serving lock"));
   if (taken.rows() == 1 && taken.Row(0).ColumnText(0) == "t") return absl::OkStatus();
   return absl::FailedPreconditionError(
-      "storage: the PostgreSQL atlas is served by another atlasd already (it holds the "
-      "atlas's serving lock); several atlasd on one database are not supported yet");
+      shared ? "storage: the PostgreSQL atlas is held by a tool that needs it alone (atlasd "
+               "migrate reading it); start the node when it is done"
+             : "storage: the PostgreSQL atlas is served by another atlasd (it holds the atlas's "
+               "serving lock); stop every atlasd node serving it first");
+}
+
+std::vector<PgConnection::Notification> PgConnection::TakeNotifications() {
+  std::vector<Notification> taken;
+  while (PGnotify* notify = PQnotifies(conn_)) {
+    taken.push_back({notify->relname, notify->extra});
+    PQfreemem(notify);
+  }
+  return taken;
+}
+
+absl::Status PgConnection::Listen(const char* channel) {
+  ATLAS_STORAGE_RETURN_IF_ERROR(EnsureConnected());
+  const std::string sql = Cat("LISTEN ", channel);
+  return ExecFixed(sql.c_str(), Cat("listen on channel ", channel));
+}
+
+absl::StatusOr<std::vector<PgConnection::Notification>> PgConnection::WaitNotifications(
+    int timeout_ms) {
+  std::vector<Notification> taken = TakeNotifications();
+  if (!taken.empty()) return taken;
+  const int socket = PQsocket(conn_);
+  if (socket < 0 || PQstatus(conn_) != CONNECTION_OK) {
+    return absl::UnavailableError("storage: wait for notifications: the connection is lost");
+  }
+  pollfd wait{socket, POLLIN, 0};
+  const int ready = ::poll(&wait, 1, timeout_ms);
+  if (ready < 0 && errno != EINTR) {
+    return absl::UnavailableError(Cat("storage: wait for notifications: ", std::strerror(errno)));
+  }
+  if (ready > 0 && PQconsumeInput(conn_) == 0) {
+    return ErrorFromResult(nullptr, conn_, "read notifications");
+  }
+  return TakeNotifications();
 }
 
 absl::Status PgConnection::SetUpSession() {
@@ -185,7 +226,7 @@ absl::Status PgConnection::SetUpSession() {
                                      "set_config('client_min_messages', 'warning', false)",
                                      args, "set the session up")
                                     .status());
-  return params_.exclusive ? TakeServingLock() : absl::OkStatus();
+  return params_.serving != AtlasServing::kNone ? TakeServingLock() : absl::OkStatus();
 }
 
 absl::Status PgConnection::EnsureConnected() {

@@ -18,6 +18,7 @@
 
 #include "absl/status/status.h"
 #include "absl/status/statusor.h"
+#include "atlas/storage/atlas_db.h"
 
 struct pg_conn;
 struct pg_result;
@@ -84,8 +85,11 @@ class PgResult {
   bool binary_;
 };
 
-// The key of the session-scoped advisory lock an exclusive connection holds ("served").
+// The key of the session-scoped advisory lock a serving connection holds ("served"): shared by
+// every atlasd node, exclusive for a tool that must be alone.
 inline constexpr int64_t kAtlasServingLockKey = 0x736572766564;
+
+using AtlasServing = AtlasDb::Params::Serving;
 
 class PgConnection {
  public:
@@ -93,7 +97,13 @@ class PgConnection {
     std::string url;             // "postgresql://USER@HOST:PORT/DBNAME", no password
     int lock_timeout_ms = 5000;  // how long a statement waits for a lock (0 = forever)
     int connect_timeout_s = 10;  // unless the URL sets connect_timeout
-    bool exclusive = false;      // take the atlas's serving lock (AtlasDb::Params::exclusive)
+    // Which hold on the atlas's serving lock to take (AtlasDb::Params::serving).
+    AtlasServing serving = AtlasServing::kNone;
+  };
+  // A notification received on a channel this connection listens on.
+  struct Notification {
+    std::string channel;
+    std::string payload;
   };
   // Connects and sets the session up (lock timeout, exact float output, hex bytea).
   // INVALID_ARGUMENT for a malformed URL or one carrying a password; UNAVAILABLE when the
@@ -117,11 +127,17 @@ class PgConnection {
   // Outside a transaction: reconnects when the server closed the connection (a restart of the
   // server, a broken network), so one lost connection does not fail every later call.
   absl::Status EnsureConnected();
+  // Outside a transaction: LISTEN on `channel` (a fixed identifier). A reconnect ends it.
+  absl::Status Listen(const char* channel);
+  // The notifications received so far, waiting up to `timeout_ms` for the first when none are.
+  // UNAVAILABLE when the connection was lost (listening must start again after a reconnect).
+  absl::StatusOr<std::vector<Notification>> WaitNotifications(int timeout_ms);
 
  private:
   PgConnection(pg_conn* conn, Params params) : conn_(conn), params_(std::move(params)) {}
   absl::Status SetUpSession();
   absl::Status TakeServingLock();
+  std::vector<Notification> TakeNotifications();
   absl::StatusOr<std::string> Prepared(const char* sql, int params, std::string_view what);
 
   pg_conn* conn_;

@@ -4,6 +4,7 @@
 
 #include "clock.h"
 #include "pg_atlas_db.h"
+#include "pg_leases.h"
 #include "pg_rows.h"
 #include "pg_transaction.h"
 #include "record_rows.h"
@@ -225,6 +226,11 @@ absl::StatusOr<std::vector<EdgeRecord>> PgAtlasDb::CommitEdges(const EdgeCommit&
   const int64_t now_ms = NowUnixMs();
   ATLAS_STORAGE_ASSIGN_OR_RETURN(PgTransaction transaction, PgTransaction::BeginWrite(pg()));
   ATLAS_STORAGE_RETURN_IF_ERROR(CheckStillLatest(pg(), commit.expect_latest));
+  if (commit.job_id != 0) {
+    // First, so that a node whose lease was lost writes nothing at all.
+    ATLAS_STORAGE_RETURN_IF_ERROR(UpdatePgJob(pg(), node_, commit.job_id, JobState::kDone, "done",
+                                              commit.job_reason, now_ms));
+  }
   for (const int64_t edge_id : commit.remove) {
     PgArgs args;
     args.Int(edge_id);

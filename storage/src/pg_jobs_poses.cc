@@ -5,6 +5,7 @@
 #include "clock.h"
 #include "codec.h"
 #include "pg_atlas_db.h"
+#include "pg_leases.h"
 #include "pg_rows.h"
 #include "pg_transaction.h"
 #include "record_rows.h"
@@ -101,7 +102,7 @@ absl::StatusOr<JobRecord> PgAtlasDb::InsertJob(std::string_view submap_id, JobKi
   ATLAS_STORAGE_ASSIGN_OR_RETURN(const uint32_t latest, SelectPgLatestVersion(pg(), submap_id));
   if (latest == 0) return absl::NotFoundError(Cat("storage: ", what, ": submap not found"));
   ATLAS_STORAGE_ASSIGN_OR_RETURN(JobRecord job,
-                                 InsertPgJob(pg(), submap_id, latest, kind, NowUnixMs()));
+                                 InsertPgJob(pg(), node_, submap_id, latest, kind, NowUnixMs()));
   ATLAS_STORAGE_RETURN_IF_ERROR(transaction.Commit());
   return job;
 }
@@ -110,9 +111,11 @@ absl::StatusOr<JobRecord> PgAtlasDb::GetJob(uint64_t job_id) {
   PgArgs args;
   args.Int(static_cast<int64_t>(job_id));
   ATLAS_STORAGE_ASSIGN_OR_RETURN(
-      PgResult rows, pg().Exec("SELECT job_id, submap_id, version, state, stage, reason, "
-                               "created_ms, updated_ms, kind FROM jobs WHERE job_id = $1",
-                               args, Cat("get job ", job_id)));
+      PgResult rows,
+      pg().Exec("SELECT job_id, submap_id, version, state, stage, reason, "
+                "created_ms, updated_ms, kind, owner_node, lease_expiry_ms FROM jobs "
+                "WHERE job_id = $1",
+                args, Cat("get job ", job_id)));
   if (rows.rows() == 0) return absl::NotFoundError(Cat("storage: job ", job_id, " not found"));
   return ReadJobRow(rows.Row(0));
 }
@@ -141,21 +144,7 @@ absl::StatusOr<std::vector<JobRecord>> PgAtlasDb::RequeueUnfinishedJobs() {
 absl::Status PgAtlasDb::UpdateJob(uint64_t job_id, JobState state, std::string_view stage,
                                   std::string_view reason) {
   ATLAS_STORAGE_RETURN_IF_ERROR(ValidateJobState(job_id, state));
-  PgArgs args;
-  args.Int(static_cast<int64_t>(job_id))
-      .Int(static_cast<int>(state))
-      .Text(stage)
-      .Text(reason)
-      .Int(NowUnixMs());
-  ATLAS_STORAGE_ASSIGN_OR_RETURN(
-      PgResult updated,
-      pg().Exec("UPDATE jobs SET state = $2, stage = $3, reason = $4, updated_ms = $5 "
-                "WHERE job_id = $1",
-                args, Cat("update job ", job_id)));
-  if (updated.Changes() == 0) {
-    return absl::NotFoundError(Cat("storage: update job ", job_id, ": job not found"));
-  }
-  return absl::OkStatus();
+  return UpdatePgJob(pg(), node_, job_id, state, stage, reason, NowUnixMs());
 }
 
 absl::StatusOr<int64_t> PgAtlasDb::StorePoseSet(const PoseSet& set) {

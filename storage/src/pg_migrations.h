@@ -143,6 +143,64 @@ CREATE TABLE pose_set_suspects (
 
 INSERT INTO atlas_schema (version) VALUES (3);
 )sql"},
+    // Several atlasd nodes on one atlas. nodes: each node's registration and heartbeat. A job
+    // is leased to the node that runs it (owner_node, lease_expiry_ms; '' and 0 = nobody), so
+    // a node that dies loses it when the lease runs out. atlas_changes counts the commits that
+    // changed the graph (submaps, edges, anchor pins) and the pose sets, so a node can tell
+    // that its published picture is stale; a job change is announced on channel atlas_jobs as
+    // "job_id owner_node", so every node's watchers see every node's jobs.
+    {4, R"sql(
+CREATE TABLE nodes (
+  node_id      text PRIMARY KEY CHECK (length(node_id) > 0),
+  host         text NOT NULL,
+  pid          bigint NOT NULL,
+  address      text NOT NULL,
+  started_ms   bigint NOT NULL,
+  heartbeat_ms bigint NOT NULL
+);
+
+ALTER TABLE jobs ADD COLUMN owner_node text NOT NULL DEFAULT '';
+ALTER TABLE jobs ADD COLUMN lease_expiry_ms bigint NOT NULL DEFAULT 0;
+CREATE INDEX jobs_by_owner ON jobs (owner_node);
+
+CREATE TABLE atlas_changes (
+  singleton boolean PRIMARY KEY DEFAULT true CHECK (singleton),
+  graph     bigint NOT NULL,
+  poses     bigint NOT NULL
+);
+INSERT INTO atlas_changes (graph, poses) VALUES (0, 0);
+
+CREATE FUNCTION atlas_count_graph_change() RETURNS trigger LANGUAGE plpgsql AS $$
+BEGIN
+  UPDATE atlas_changes SET graph = graph + 1;
+  RETURN NULL;
+END $$;
+CREATE FUNCTION atlas_count_pose_change() RETURNS trigger LANGUAGE plpgsql AS $$
+BEGIN
+  UPDATE atlas_changes SET poses = poses + 1;
+  RETURN NULL;
+END $$;
+CREATE TRIGGER submaps_changed AFTER INSERT OR UPDATE OR DELETE ON submaps
+  FOR EACH STATEMENT EXECUTE FUNCTION atlas_count_graph_change();
+CREATE TRIGGER edges_changed AFTER INSERT OR UPDATE OR DELETE ON edges
+  FOR EACH STATEMENT EXECUTE FUNCTION atlas_count_graph_change();
+CREATE TRIGGER edge_scores_changed AFTER INSERT OR UPDATE OR DELETE ON edge_scores
+  FOR EACH STATEMENT EXECUTE FUNCTION atlas_count_graph_change();
+CREATE TRIGGER anchor_pins_changed AFTER INSERT OR UPDATE OR DELETE ON anchor_pins
+  FOR EACH STATEMENT EXECUTE FUNCTION atlas_count_graph_change();
+CREATE TRIGGER pose_sets_changed AFTER INSERT OR UPDATE OR DELETE ON pose_sets
+  FOR EACH STATEMENT EXECUTE FUNCTION atlas_count_pose_change();
+
+CREATE FUNCTION atlas_announce_job() RETURNS trigger LANGUAGE plpgsql AS $$
+BEGIN
+  PERFORM pg_notify('atlas_jobs', NEW.job_id::text || ' ' || NEW.owner_node);
+  RETURN NULL;
+END $$;
+CREATE TRIGGER jobs_changed AFTER INSERT OR UPDATE ON jobs
+  FOR EACH ROW EXECUTE FUNCTION atlas_announce_job();
+
+UPDATE atlas_schema SET version = 4;
+)sql"},
 };
 
 }  // namespace atlas::storage::internal

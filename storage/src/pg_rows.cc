@@ -49,21 +49,29 @@ absl::StatusOr<uint32_t> DeletePgEdgesTouching(PgConnection& pg, std::string_vie
   return static_cast<uint32_t>(deleted.Changes());
 }
 
-absl::StatusOr<JobRecord> InsertPgJob(PgConnection& pg, std::string_view submap_id,
-                                      uint32_t version, JobKind kind, int64_t now_ms) {
+absl::StatusOr<JobRecord> InsertPgJob(PgConnection& pg, const PgNode& node,
+                                      std::string_view submap_id, uint32_t version, JobKind kind,
+                                      int64_t now_ms) {
+  const int64_t expiry_ms = node.id.empty() ? 0 : now_ms + node.lease_ms;
   PgArgs args;
   args.Text(submap_id)
       .Int(version)
       .Int(static_cast<int>(JobState::kQueued))
       .Int(now_ms)
-      .Int(static_cast<int>(kind));
+      .Int(static_cast<int>(kind))
+      .Text(node.id)
+      .Int(expiry_ms);
   ATLAS_STORAGE_ASSIGN_OR_RETURN(
       PgResult inserted,
       pg.Exec("INSERT INTO jobs (submap_id, version, state, stage, reason, created_ms, "
-              "updated_ms, kind) VALUES ($1, $2, $3, '', '', $4, $4, $5) RETURNING job_id",
+              "updated_ms, kind, owner_node, lease_expiry_ms) VALUES ($1, $2, $3, '', '', $4, "
+              "$4, $5, $6, $7) RETURNING job_id",
               args, Cat("queue job for submap '", submap_id, "' v", version)));
-  return QueuedJob(static_cast<uint64_t>(inserted.Row(0).ColumnInt64(0)), submap_id, version, kind,
-                   now_ms);
+  JobRecord job = QueuedJob(static_cast<uint64_t>(inserted.Row(0).ColumnInt64(0)), submap_id,
+                            version, kind, now_ms);
+  job.owner_node = node.id;
+  job.lease_expiry_unix_ms = expiry_ms;
+  return job;
 }
 
 absl::StatusOr<std::vector<JobRecord>> SelectPgJobs(PgConnection& pg, bool active_only) {
@@ -74,7 +82,8 @@ absl::StatusOr<std::vector<JobRecord>> SelectPgJobs(PgConnection& pg, bool activ
   ATLAS_STORAGE_ASSIGN_OR_RETURN(
       PgResult rows,
       pg.Exec("SELECT job_id, submap_id, version, state, stage, reason, created_ms, "
-              "updated_ms, kind FROM jobs WHERE $1::integer = 0 OR state IN ($2::integer, "
+              "updated_ms, kind, owner_node, lease_expiry_ms FROM jobs WHERE $1::integer = 0 OR "
+              "state IN ($2::integer, "
               "$3::integer) ORDER BY job_id",
               args, active_only ? "list active jobs" : "list jobs"));
   std::vector<JobRecord> jobs;

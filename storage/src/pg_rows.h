@@ -5,6 +5,7 @@
 #pragma once
 
 #include <cstdint>
+#include <string>
 #include <string_view>
 #include <vector>
 
@@ -24,9 +25,17 @@ absl::StatusOr<uint32_t> SelectPgLatestVersion(PgConnection& pg, std::string_vie
 // ("" = all); returns how many.
 absl::StatusOr<uint32_t> DeletePgEdgesTouching(PgConnection& pg, std::string_view submap_id,
                                                std::string_view method_prefix);
-// Queues a job for a stored version; returns it with its id.
-absl::StatusOr<JobRecord> InsertPgJob(PgConnection& pg, std::string_view submap_id,
-                                      uint32_t version, JobKind kind, int64_t now_ms);
+// The node a connection works for (AtlasDb::Params::node_id; an empty id = none) and how long
+// the leases it takes last.
+struct PgNode {
+  std::string id;
+  int64_t lease_ms = 0;
+};
+
+// Queues a job for a stored version, leased to `node` when it has an id; returns it with its id.
+absl::StatusOr<JobRecord> InsertPgJob(PgConnection& pg, const PgNode& node,
+                                      std::string_view submap_id, uint32_t version, JobKind kind,
+                                      int64_t now_ms);
 // Jobs by id; all, or only the queued and running ones.
 absl::StatusOr<std::vector<JobRecord>> SelectPgJobs(PgConnection& pg, bool active_only);
 

@@ -94,11 +94,12 @@ absl::StatusOr<std::unique_ptr<AtlasDb>> PgAtlasDb::Open(const Params& params) {
   PgConnection::Params connection_params;
   connection_params.url = params.path;
   connection_params.lock_timeout_ms = params.busy_timeout_ms;
-  connection_params.exclusive = params.exclusive;
+  connection_params.serving = params.serving;
   ATLAS_STORAGE_ASSIGN_OR_RETURN(std::unique_ptr<PgConnection> connection,
                                  PgConnection::Open(connection_params));
   ATLAS_STORAGE_RETURN_IF_ERROR(MigratePgSchema(*connection));
-  return std::unique_ptr<AtlasDb>(new PgAtlasDb(std::move(connection)));
+  return std::unique_ptr<AtlasDb>(
+      new PgAtlasDb(std::move(connection), PgNode{params.node_id, params.job_lease_ms}));
 }
 
 int PgAtlasDb::SchemaVersion() const {
@@ -125,8 +126,8 @@ absl::StatusOr<AtlasDb::Inserted> PgAtlasDb::InsertSubmapVersion(const SubmapRec
       InsertBlobChunks(pg(), submap.submap_id, inserted.submap.version, blob));
   if (queue_job) {
     ATLAS_STORAGE_ASSIGN_OR_RETURN(
-        inserted.job,
-        InsertPgJob(pg(), submap.submap_id, inserted.submap.version, JobKind::kUpload, now_ms));
+        inserted.job, InsertPgJob(pg(), node_, submap.submap_id, inserted.submap.version,
+                                  JobKind::kUpload, now_ms));
   }
   ATLAS_STORAGE_RETURN_IF_ERROR(transaction.Commit());
   return inserted;

@@ -118,7 +118,22 @@ absl::StatusOr<JobRecord> ReadJobRow(const Row& row) {
         Cat("storage: ", row.what(), ": job ", job.job_id, " has unknown state ", state));
   }
   job.state = static_cast<JobState>(state);
+  job.owner_node = row.ColumnText(9);
+  job.lease_expiry_unix_ms = row.ColumnInt64(10);
   return job;
+}
+
+// A node row: node_id, host, pid, address, started_ms, heartbeat_ms.
+template <typename Row>
+NodeRecord ReadNodeRow(const Row& row) {
+  NodeRecord node;
+  node.node_id = row.ColumnText(0);
+  node.host = row.ColumnText(1);
+  node.pid = row.ColumnInt64(2);
+  node.address = row.ColumnText(3);
+  node.started_unix_ms = row.ColumnInt64(4);
+  node.heartbeat_unix_ms = row.ColumnInt64(5);
+  return node;
 }
 
 // The columns, in this order: robots, distinct submap ids, versions, edges, queued jobs,

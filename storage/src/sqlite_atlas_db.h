@@ -1,6 +1,6 @@
 // The SQLite backend of AtlasDb: one SQLite connection to a file (or ":memory:") in WAL mode.
 // Its calls are spread over atlas_db.cc (submaps, deletes, pins, backup, counts),
-// atlas_db_edges.cc, atlas_db_jobs.cc and atlas_db_poses.cc.
+// atlas_db_edges.cc, atlas_db_jobs.cc, atlas_db_poses.cc and atlas_db_nodes.cc.
 //
 // Thread safety: NOT thread-safe, like AtlasDb.
 #pragma once
@@ -50,6 +50,13 @@ class SqliteAtlasDb final : public AtlasDb {
   using AtlasDb::Backup;
   absl::StatusOr<BackupReport> Backup(const std::string& dest_path, const BackupParams& params,
                                       const BackupStop& stop) override;
+  absl::Status RegisterNode(const NodeRecord& node) override;
+  absl::StatusOr<std::vector<NodeRecord>> ListNodes() override;
+  absl::StatusOr<uint32_t> RenewLeases(int64_t forget_after_ms) override;
+  absl::StatusOr<std::vector<JobRecord>> TakeExpiredJobs(int limit) override;
+  absl::Status LeaveCluster() override;
+  absl::StatusOr<std::vector<JobChange>> WaitJobChanges(int timeout_ms) override;
+  absl::StatusOr<ChangeCounts> ReadChangeCounts() override;
   absl::StatusOr<Counts> CountAll() override;
 
  private:

@@ -45,6 +45,16 @@ if(TARGET atlas_client)
   target_compile_definitions(test_atlasd_postgres PRIVATE ATLASD_PATH="$<TARGET_FILE:atlasd>")
   add_dependencies(test_atlasd_postgres atlasd)
 
+  # Several atlasd nodes on one PostgreSQL atlas: the same atlas as one node, a killed node's
+  # job finished by another, a restarted node joining again.
+  atlas_add_test(test_atlasd_nodes
+    SOURCES atlasd_nodes_test.cc
+    LIBS atlas_e2e_support atlas_test_pg
+    TIMEOUT 900
+    POSTGRES)
+  target_compile_definitions(test_atlasd_nodes PRIVATE ATLASD_PATH="$<TARGET_FILE:atlasd>")
+  add_dependencies(test_atlasd_nodes atlasd)
+
   # Robots that never met, aligned by the server: minutes of alignment, labelled "long".
   atlas_add_test(test_e2e_alignment
     SOURCES atlas_e2e_test.cc

@@ -1,8 +1,8 @@
 // The real atlasd on a PostgreSQL atlas (the test binary's own server, test/pg), over gRPC:
 // robots upload tiles cut from a real map (fr_078_tidyup) with relative pose hints, the submaps
 // are listed, stored byte-identical and merged into one region; a second atlasd on the same
-// database refuses to start; atlasd is stopped and started again and serves the same atlas. A URL
-// carrying a password is refused before anything is opened, without repeating the password.
+// database joins as a second node; atlasd is stopped and started again and serves the same atlas. A
+// URL carrying a password is refused before anything is opened, without repeating the password.
 #include <gtest/gtest.h>
 #include <signal.h>
 #include <sys/wait.h>
@@ -135,15 +135,22 @@ TEST_F(AtlasdPostgresTest, UploadListRegionAndRestartKeepEverything) {
   const std::string region_before = RegionBytes(all[0].id);
   ASSERT_FALSE(region_before.empty());
 
-  // A second atlasd on the same database refuses to start while the first serves it.
-  AtlasdProcess second = SpawnAtlasd(ATLASD_PATH, {"--db", url_, "--listen", "127.0.0.1:0"},
-                                     dir_ + "/second", std::chrono::seconds(10));
-  const std::optional<int> refused =
-      second.pid > 0 ? WaitForExit(second.pid, kStartWait) : second.exit_status;
-  ASSERT_TRUE(refused.has_value());
-  EXPECT_TRUE(WIFEXITED(*refused) && WEXITSTATUS(*refused) != 0);
-  EXPECT_NE(ReadWholeFile(dir_ + "/second.err").find("served by another atlasd"), std::string::npos)
-      << ReadWholeFile(dir_ + "/second.err");
+  // A second atlasd on the same database joins as a second node and serves the same atlas.
+  {
+    AtlasdProcess second = SpawnAtlasd(ATLASD_PATH, {"--db", url_, "--listen", "127.0.0.1:0"},
+                                       dir_ + "/second", kStartWait);
+    ASSERT_FALSE(second.address.empty()) << ReadWholeFile(dir_ + "/second.err");
+    AtlasSession other(second.address);
+    auto status = other.client().GetStatus();
+    ASSERT_TRUE(status.ok()) << status.status();
+    EXPECT_EQ(status->nodes_size(), 2) << status->DebugString();
+    auto other_graph = other.client().GetGraph();
+    ASSERT_TRUE(other_graph.ok()) << other_graph.status();
+    EXPECT_EQ(other_graph->components_size(), 1);
+    const std::optional<int> left = StopAtlasd(second, SIGTERM, kStartWait);
+    ASSERT_TRUE(left.has_value());
+    EXPECT_TRUE(WIFEXITED(*left) && WEXITSTATUS(*left) == 0);
+  }
 
   const std::optional<int> stopped = StopAtlasd(process_, SIGTERM, kStartWait);
   ASSERT_TRUE(stopped.has_value());

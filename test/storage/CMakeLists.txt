@@ -21,6 +21,7 @@ atlas_add_test(test_storage
     durability_test.cc
     internals_test.cc
     postgres_test.cc
+    postgres_leases_test.cc
   LIBS atlas_storage atlas_test_pg SQLite::SQLite3 Threads::Threads GTest::gmock
   POSTGRES)
 # internals_test.cc exercises the private RAII helpers (Statement, Transaction, codec);

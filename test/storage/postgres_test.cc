@@ -177,7 +177,7 @@ TEST_F(PostgresBackendTest, AConnectionDroppedByTheServerIsUnavailableOnceThenCo
 TEST_F(PostgresBackendTest, OneExclusiveConnectionAtATimeOthersStillWork) {
   AtlasDb::Params exclusive;
   exclusive.path = url_;
-  exclusive.exclusive = true;
+  exclusive.serving = AtlasDb::Params::Serving::kExclusive;
   absl::StatusOr<std::unique_ptr<AtlasDb>> first = AtlasDb::Open(exclusive);
   ASSERT_TRUE(first.ok()) << first.status();
   const absl::StatusOr<std::unique_ptr<AtlasDb>> second = AtlasDb::Open(exclusive);

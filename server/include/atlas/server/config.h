@@ -64,6 +64,11 @@ struct ServerConfig {
   uint64_t max_watchers = 256;     // WatchJobs streams open at once (beyond: RESOURCE_EXHAUSTED)
   std::string log_level = "info";  // trace, debug, info, warn, error, critical, off
   double shutdown_grace_seconds = 10.0;  // SIGINT/SIGTERM: time for running jobs to finish, s
+  // Several nodes on one PostgreSQL atlas: a job is leased to the node running it for this
+  // long, renewed every job_lease_renew_seconds; a node that dies loses its jobs to the other
+  // nodes once their leases run out. Unused on SQLite.
+  double job_lease_seconds = 30.0;       // s
+  double job_lease_renew_seconds = 5.0;  // s, below job_lease_seconds
   int cores = 0;  // cores atlasd may use (workers x align.threads_per_alignment); 0 = all
   AlignConfig align;
   PoseGraphParams graph;  // the `graph:` section: pose-graph optimisation and suspect edges

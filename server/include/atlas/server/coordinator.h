@@ -8,6 +8,9 @@
 //
 // Thread safety: thread-safe. The database connection is shared behind one mutex (LockedDb);
 // holding it is also what serialises the jobs' commit steps and the graph refreshes after them.
+// Several nodes on one PostgreSQL atlas (Params::node_id): the database's write lock serialises
+// the commits of all nodes, and the published graph is read again whenever another node changed
+// the atlas (AtlasView's change counts).
 #pragma once
 
 #include <Eigen/Core>
@@ -29,6 +32,7 @@
 #include "atlas/server/job_events.h"
 #include "atlas/server/job_runner.h"
 #include "atlas/server/locked_db.h"
+#include "atlas/server/node_keeper.h"
 #include "atlas/server/octree_cache.h"
 #include "atlas/server/prepared_cache.h"
 #include "atlas/server/region_service.h"
@@ -58,6 +62,12 @@ class Coordinator {
     // The database file: backups are made next to it, through a connection of their own.
     // Empty, ":memory:" or a PostgreSQL URL = no file, so Backup() is refused.
     std::string db_path;
+    // One node of several on a PostgreSQL atlas (db_path): the id `db` was opened with, so its
+    // jobs are leased to this node. Empty: the only atlasd, which re-queues the jobs a previous
+    // run left unfinished at Start().
+    std::string node_id;
+    int64_t job_lease_ms = 30000;  // the node's job leases, ms (as `db` was opened with)
+    NodeKeeper::Params node;       // renewals and takeovers, when node_id is set
   };
   // `aligner`: created (and so validated) from the configuration at start-up.
   Coordinator(const Params& params, std::unique_ptr<storage::AtlasDb> db,
@@ -67,8 +77,12 @@ class Coordinator {
   Coordinator& operator=(const Coordinator&) = delete;
 
   // Publishes the stored graph, queues again the jobs a previous run left queued or running,
-  // and removes the backup copies it left.
+  // and removes the backup copies it left. A node of several queues nothing here: JoinCluster
+  // does, taking the jobs whose leases ran out.
   absl::Status Start();
+  // A node of several (Params::node_id): registers the node, serving at `address`, and starts
+  // its keeper (leases, takeovers, other nodes' job changes). Does nothing for the only atlasd.
+  absl::Status JoinCluster(const std::string& address);
   // Stops taking uploads and starting jobs, lets running jobs finish within `grace`, then
   // cancels the alignments still running (their jobs are queued again for the next start) and
   // joins the pool.
@@ -110,6 +124,12 @@ class Coordinator {
     uint64_t components = 0;
     uint32_t queued_jobs = 0;
     uint32_t running_jobs = 0;
+    // Several nodes: this node's id, every registered node, and the queued and running jobs
+    // (each with the node holding its lease). Empty for the only atlasd.
+    std::string node_id;
+    std::vector<storage::NodeRecord> nodes;
+    std::vector<storage::JobRecord> active_jobs;
+    int64_t job_lease_ms = 0;
   };
   absl::StatusOr<StatusSnapshot> Status();
 
@@ -162,6 +182,7 @@ class Coordinator {
   const Params& params() const { return params_; }
   int workers() const { return pool_.threads(); }
   bool stopping() const { return stopping_; }
+  const std::string& node_id() const { return params_.node_id; }
 
  private:
   // The caller's stop check (optional) joined with the stopping flag, for region builds.
@@ -192,7 +213,8 @@ class Coordinator {
   std::atomic<bool> backups_stopped_{false};
   JobRunner runner_;
   RegionService regions_;
-  GraphOptimizer optimizer_;  // uses pool_, which is destroyed (joined) before it
+  GraphOptimizer optimizer_;            // uses pool_, which is destroyed (joined) before it
+  std::unique_ptr<NodeKeeper> keeper_;  // several nodes only; stopped before the pool joins
   WorkerPool pool_;  // last: destroyed (joined) first, while everything its tasks use lives
   bool shut_down_ = false;
 };

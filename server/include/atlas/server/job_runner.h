@@ -12,7 +12,10 @@
 //   "commit"                         the job's edges are written in one serialised step that
 //                                    re-checks every version aligned against (a change
 //                                    meanwhile re-runs the job's alignment, at most
-//                                    kCommitAttempts times) and publishes the new graph.
+//                                    kCommitAttempts times), ends the job done in the same
+//                                    step (on several nodes only while this node holds the
+//                                    job's lease: a job taken over never commits twice) and
+//                                    publishes the new graph.
 // An upload job of a new version replaces the edges of the older versions by those that
 // revalidate; a realign job replaces the submap's own non-pinned alignment edges by what a new
 // full search finds. Refined edges carry the method "refine:<method>".

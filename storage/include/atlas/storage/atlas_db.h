@@ -35,11 +35,19 @@ class AtlasDb {
     // libpq takes it from PGPASSWORD or the password file, TLS settings from the PG* variables.
     std::string path;
     int busy_timeout_ms = 5000;  // how long a statement waits for a lock held by another connection
-    // PostgreSQL: hold the database for as long as this connection lives, so that a second
-    // exclusive Open (a second atlasd serving the same atlas) fails with FAILED_PRECONDITION.
-    // Other connections (tools, tests) still read and write. An SQLite file is guarded by the
-    // server's own lock file instead; this field does nothing there.
-    bool exclusive = false;
+    // PostgreSQL: how this connection holds the atlas for as long as it lives. kShared: an
+    // atlasd node (several nodes serve one atlas); kExclusive: alone (the source of a migrate),
+    // so it fails with FAILED_PRECONDITION while a node serves the atlas, and a node fails to
+    // start while it is held. Other connections (tools, tests) read and write either way. An
+    // SQLite file is guarded by the server's own lock file instead; this does nothing there.
+    enum class Serving { kNone, kShared, kExclusive };
+    Serving serving = Serving::kNone;
+    // PostgreSQL, a connection of an atlasd node: the node it works for. Jobs it queues are
+    // leased to the node until now + job_lease_ms; UpdateJob and a CommitEdges naming a job
+    // succeed only while the node holds that job's lease (and extend it). Empty: no leases.
+    // SQLite refuses a node id (INVALID_ARGUMENT): one atlasd serves a file.
+    std::string node_id = {};
+    int64_t job_lease_ms = 30000;  // how long a lease lasts unless renewed, ms
   };
 
   // Opens (creating if needed) the database and migrates the schema to the current version.
@@ -57,7 +65,7 @@ class AtlasDb {
   AtlasDb& operator=(const AtlasDb&) = delete;
 
   // The schema version this build creates and reads (PRAGMA user_version in SQLite).
-  static constexpr int kSchemaVersion = 3;
+  static constexpr int kSchemaVersion = 4;
   // The open database's user_version (kSchemaVersion after a successful Open; -1 when it
   // cannot be read).
   virtual int SchemaVersion() const = 0;
@@ -147,6 +155,12 @@ class AtlasDb {
     };
     std::vector<StatusChange> status_changes;
     std::vector<EdgeRecord> insert;
+    // When not 0: that job is set done (stage "done", reason job_reason) in the same
+    // transaction, and on a node's connection only while the node holds its lease, else
+    // FAILED_PRECONDITION "lease lost" and nothing is written, so a job taken over by another
+    // node never commits twice.
+    uint64_t job_id = 0;
+    std::string job_reason;
   };
   virtual absl::StatusOr<std::vector<EdgeRecord>> CommitEdges(const EdgeCommit& commit) = 0;
 
@@ -179,7 +193,9 @@ class AtlasDb {
   // Jobs left queued or running (e.g. by a crash), oldest first; running ones are set back to
   // queued in the same transaction so they run again.
   virtual absl::StatusOr<std::vector<JobRecord>> RequeueUnfinishedJobs() = 0;
-  // Sets state, stage and reason, and updated_unix_ms to now. NOT_FOUND naming the id.
+  // Sets state, stage and reason, and updated_unix_ms to now. NOT_FOUND naming the id. On a
+  // node's connection (Params::node_id) only while the node holds the job's lease, which it
+  // extends; FAILED_PRECONDITION naming the holder otherwise.
   virtual absl::Status UpdateJob(uint64_t job_id, JobState state, std::string_view stage,
                                  std::string_view reason) = 0;
 
@@ -221,6 +237,44 @@ class AtlasDb {
   virtual absl::StatusOr<BackupReport> Backup(const std::string& dest_path,
                                               const BackupParams& params,
                                               const BackupStop& stop = {}) = 0;
+
+  // Several atlasd nodes on one PostgreSQL atlas. Every call below needs a connection with
+  // Params::node_id set (FAILED_PRECONDITION otherwise, and always on SQLite).
+  //
+  // Registers the node (host, pid, address, start time; the id is Params::node_id), heartbeat
+  // now; a row of the same id is replaced.
+  virtual absl::Status RegisterNode(const NodeRecord& node) = 0;
+  // Every registered node, by start time. (Allowed on any connection.)
+  virtual absl::StatusOr<std::vector<NodeRecord>> ListNodes() = 0;
+  // The node's heartbeat, and the leases of its queued and running jobs extended to now +
+  // job_lease_ms; returns how many leases it holds. Also removes the rows of nodes silent for
+  // longer than `forget_after_ms`.
+  virtual absl::StatusOr<uint32_t> RenewLeases(int64_t forget_after_ms) = 0;
+  // Takes over at most `limit` queued or running jobs whose lease ran out (their node died or
+  // stalled) or that no node holds, oldest first: claimed with SELECT ... FOR UPDATE SKIP
+  // LOCKED, so two nodes never take the same job; each is set queued and leased to this node.
+  virtual absl::StatusOr<std::vector<JobRecord>> TakeExpiredJobs(int limit) = 0;
+  // A clean stop: this node's unfinished jobs are set queued with no holder, so other nodes
+  // take them at once, and its node row is removed.
+  virtual absl::Status LeaveCluster() = 0;
+  // Jobs changed (inserted or updated) by any connection, each as (job id, the node holding it
+  // then); waits up to `timeout_ms` for the first. The first call starts listening: only
+  // changes committed after it are reported.
+  struct JobChange {
+    uint64_t job_id = 0;
+    std::string owner_node;
+  };
+  virtual absl::StatusOr<std::vector<JobChange>> WaitJobChanges(int timeout_ms) = 0;
+  // How many commits changed the graph (submaps, edges, anchor pins) and the pose sets: a node
+  // whose published picture was read at other counts must read it again.
+  struct ChangeCounts {
+    int64_t graph = 0;
+    int64_t poses = 0;
+    bool operator==(const ChangeCounts& other) const {
+      return graph == other.graph && poses == other.poses;
+    }
+  };
+  virtual absl::StatusOr<ChangeCounts> ReadChangeCounts() = 0;
 
   struct Counts {
     uint64_t robots = 0;

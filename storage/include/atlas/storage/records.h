@@ -128,6 +128,20 @@ struct JobRecord {
   std::string reason;  // failure reason, or outcome summary when done
   int64_t created_unix_ms = 0;
   int64_t updated_unix_ms = 0;
+  // Several atlasd nodes on one PostgreSQL atlas: the node holding the job's lease and when the
+  // lease runs out (Unix ms); "" and 0 when no node holds it (always so on SQLite).
+  std::string owner_node;
+  int64_t lease_expiry_unix_ms = 0;
+};
+
+// An atlasd node sharing a PostgreSQL atlas, as it registered itself.
+struct NodeRecord {
+  std::string node_id;  // unique per start of a node
+  std::string host;     // host name
+  int64_t pid = 0;
+  std::string address;  // where its gRPC API listens (HOST:PORT)
+  int64_t started_unix_ms = 0;
+  int64_t heartbeat_unix_ms = 0;  // its last sign of life
 };
 
 }  // namespace atlas::storage

@@ -1,0 +1,144 @@
+// Benchmark (not a test) of several atlasd nodes on one atlas: the six tiles of the end-to-end
+// scenario (fr_078_tidyup, 5 cm, 3 x 2 tiles sharing half with their neighbours, poses unknown)
+// uploaded back to back, spread round-robin over N in-process atlasd nodes (real gRPC on
+// 127.0.0.1, one worker and one alignment thread each) on one fresh atlas, SQLite (one node
+// only) or PostgreSQL (the benchmark's own throw-away server, test/pg).
+//
+// Counters:
+//   aligned_uploads_per_s  uploads whose full search validated at least one edge, divided by
+//                          the seconds from the first upload to the last job seen done;
+//   aligned_uploads, pairs  those uploads, and the candidate pairs all jobs aligned;
+//   seconds                 first upload to last job done;
+//   ack_ms_median, ack_ms_max  upload acknowledgement latency (the Upload call), ms.
+//
+//   nice -n 19 atlas_nodes_bench --benchmark_counters_tabular=true
+#include <benchmark/benchmark.h>
+#include <stdlib.h>
+
+#include <chrono>
+#include <cstdio>
+#include <filesystem>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "atlas/server/atlas_server.h"
+#include "atlas_session.h"
+#include "bench_metrics.h"
+#include "e2e_scenario.h"
+#include "pg_test_server.h"
+#include "submap_cuts.h"
+
+namespace {
+
+using atlas::bench::SubmapCut;
+using atlas::integration::AtlasSession;
+using atlas::integration::TidyupScenario;
+using Clock = std::chrono::steady_clock;
+
+constexpr auto kJobWait = std::chrono::minutes(20);
+constexpr uint64_t kPoseSeed = 20261214;
+
+double Seconds(Clock::duration d) { return std::chrono::duration<double>(d).count(); }
+
+[[noreturn]] void Die(const std::string& what, const absl::Status& status) {
+  std::fprintf(stderr, "%s: %s\n", what.c_str(), std::string(status.message()).c_str());
+  std::abort();
+}
+
+// A fresh atlas: an SQLite file in a temporary folder, or a new database on the shared server.
+std::string FreshDb(bool postgres, const std::string& dir) {
+  if (!postgres) return dir + "/atlas.db";
+  auto server = atlas::test_pg::PgTestServer::Shared();
+  if (!server.ok()) Die("PostgreSQL test server", server.status());
+  auto url = (*server)->CreateDatabase();
+  if (!url.ok()) Die("create database", url.status());
+  return *url;
+}
+
+std::unique_ptr<atlas::server::AtlasServer> StartNode(const std::string& db) {
+  atlas::server::ServerConfig config;
+  config.listen = "127.0.0.1:0";
+  config.db = db;
+  config.log_level = "off";
+  config.workers = 1;
+  config.align.threads_per_alignment = 1;
+  auto server = atlas::server::AtlasServer::Start(config, nullptr);
+  if (!server.ok()) Die("start atlasd", server.status());
+  return std::move(*server);
+}
+
+// "full search: M of N candidate(s) matched ...": M and N, or {0, 0}.
+std::pair<int, int> SearchCounts(const std::string& reason) {
+  const size_t at = reason.find("full search: ");
+  int matched = 0, tried = 0;
+  if (at == std::string::npos ||
+      std::sscanf(reason.c_str() + at, "full search: %d of %d", &matched, &tried) != 2) {
+    return {0, 0};
+  }
+  return {matched, tried};
+}
+
+void BM_AlignedUploads(benchmark::State& state) {
+  const bool postgres = state.range(0) != 0;
+  const auto node_count = static_cast<size_t>(state.range(1));
+  const auto scenario = TidyupScenario::Load(ATLAS_TEST_DATA_DIR, kPoseSeed);
+  if (scenario == nullptr) std::abort();
+  const std::vector<SubmapCut> tiles = scenario->Six();
+  for (auto _ : state) {
+    std::string pattern =
+        (std::filesystem::temp_directory_path() / "atlas_nodes_bench_XXXXXX").string();
+    const std::string dir = mkdtemp(pattern.data());
+    const std::string db = FreshDb(postgres, dir);
+    std::vector<std::unique_ptr<atlas::server::AtlasServer>> nodes;
+    std::vector<std::unique_ptr<AtlasSession>> sessions;
+    for (size_t i = 0; i < node_count; ++i) {
+      nodes.push_back(StartNode(db));
+      sessions.push_back(std::make_unique<AtlasSession>(nodes.back()->address()));
+    }
+    std::vector<uint64_t> jobs;
+    std::vector<double> ack_ms;
+    const auto start = Clock::now();
+    for (size_t i = 0; i < tiles.size(); ++i) {
+      const auto sent = Clock::now();
+      auto job = sessions[i % node_count]->Upload(TidyupScenario::RobotOf(i), tiles[i],
+                                                  atlas::integration::UnknownPoseHint());
+      if (!job.ok()) Die("upload " + tiles[i].id, job.status());
+      ack_ms.push_back(1000.0 * Seconds(Clock::now() - sent));
+      jobs.push_back(*job);
+    }
+    auto ended = sessions[0]->jobs().WaitForEnd(jobs, kJobWait);
+    if (!ended.ok()) Die("wait for the jobs", ended.status());
+    const double seconds = Seconds(Clock::now() - start);
+    int aligned = 0, pairs = 0;
+    for (const atlas::v1::Job& job : *ended) {
+      const auto [matched, tried] = SearchCounts(job.reason());
+      aligned += matched > 0 ? 1 : 0;
+      pairs += tried;
+    }
+    state.counters["aligned_uploads_per_s"] = aligned / seconds;
+    state.counters["aligned_uploads"] = aligned;
+    state.counters["pairs"] = pairs;
+    state.counters["seconds"] = seconds;
+    state.counters["ack_ms_median"] = atlas::bench::Percentile(ack_ms, 50);
+    state.counters["ack_ms_max"] = atlas::bench::Percentile(ack_ms, 100);
+    sessions.clear();
+    nodes.clear();
+    std::error_code ignored;
+    std::filesystem::remove_all(dir, ignored);
+  }
+}
+// {0 = SQLite, 1 = PostgreSQL} x nodes.
+BENCHMARK(BM_AlignedUploads)
+    ->ArgNames({"postgres", "nodes"})
+    ->Args({0, 1})
+    ->Args({1, 1})
+    ->Args({1, 2})
+    ->Args({1, 3})
+    ->Iterations(1)
+    ->Unit(benchmark::kSecond)
+    ->UseRealTime();
+
+}  // namespace
+
+BENCHMARK_MAIN();
