@@ -26,6 +26,58 @@ std::shared_ptr<grpc::ServerCredentials> ListeningCredentials(const TlsConfig& t
   return grpc::SslServerCredentials(options);
 }
 
+int64_t LeaseMs(const ServerConfig& config) {
+  return static_cast<int64_t>(config.job_lease_seconds * 1000.0);
+}
+
+// Database parameters: on PostgreSQL this atlasd is one node of several, which share the
+// serving lock that a migrate takes alone.
+storage::AtlasDb::Params DbParamsFrom(const ServerConfig& config) {
+  storage::AtlasDb::Params db_params;
+  db_params.path = config.db;
+  if (storage::AtlasDb::IsPostgresUrl(config.db)) {
+    db_params.serving = storage::AtlasDb::Params::Serving::kShared;
+    db_params.node_id = NewNodeId();
+    db_params.job_lease_ms = LeaseMs(config);
+  }
+  return db_params;
+}
+
+Coordinator::Params CoordinatorParamsFrom(const ServerConfig& config, const std::string& node_id) {
+  Coordinator::Params params;
+  params.workers = EffectiveWorkers(config);
+  params.queue_capacity = config.queue_capacity;
+  params.max_upload_bytes = config.max_upload_bytes;
+  params.max_total_bytes = config.max_total_bytes;
+  params.cache_bytes = config.cache_bytes;
+  params.region_threads = EffectiveCores(config);
+  params.region_limits.max_voxels = config.region_max_voxels;
+  params.region_limits.max_reply_bytes = config.region_max_reply_bytes;
+  params.region_limits.max_grid_cells = config.region_max_grid_cells;
+  params.prepared_cache_bytes = config.align.prepared_cache_bytes;
+  params.jobs.time_budget_seconds = config.align.time_budget_seconds;
+  params.jobs.max_candidates = config.align.max_candidates;
+  params.jobs.threads_per_alignment = config.align.threads_per_alignment;
+  params.pose_graph = config.graph;
+  params.db_path = config.db;
+  params.node_id = node_id;
+  params.job_lease_ms = LeaseMs(config);
+  params.node.renew_seconds = config.job_lease_renew_seconds;
+  return params;
+}
+
+void LogStarted(spdlog::logger& logger, const ServerConfig& config,
+                const Coordinator::Params& params, const std::string& address) {
+  logger.info(
+      "event=started listen={} db={} node_id={} workers={} threads_per_alignment={} "
+      "align_method={} "
+      "queue_capacity={} cache_bytes={} auth={} tokens={} tls={} client_certificates={}",
+      address, config.db, params.node_id, params.workers, params.jobs.threads_per_alignment,
+      config.align.method, params.queue_capacity, params.cache_bytes, config.auth ? "on" : "off",
+      config.tokens.size(), config.tls.enabled() ? "on" : "off",
+      config.tls.requires_client_certificates() ? "required" : "no");
+}
+
 }  // namespace
 
 absl::StatusOr<std::unique_ptr<AtlasServer>> AtlasServer::Start(
@@ -55,41 +107,14 @@ absl::StatusOr<std::unique_ptr<AtlasServer>> AtlasServer::Start(
   auto lock = DbLock::Acquire(config.db);
   if (!lock.ok()) return lock.status();
   server->lock_ = std::move(*lock);
-  storage::AtlasDb::Params db_params;
-  db_params.path = config.db;
-  const bool several_nodes = storage::AtlasDb::IsPostgresUrl(config.db);
-  const auto lease_ms = static_cast<int64_t>(config.job_lease_seconds * 1000.0);
-  if (several_nodes) {
-    // One node of several: they share the serving lock that a migrate takes alone.
-    db_params.serving = storage::AtlasDb::Params::Serving::kShared;
-    db_params.node_id = NewNodeId();
-    db_params.job_lease_ms = lease_ms;
-  }
+  storage::AtlasDb::Params db_params = DbParamsFrom(config);
   auto db = storage::AtlasDb::Open(db_params);
   if (!db.ok()) {
     return absl::Status(db.status().code(), absl::StrCat("cannot open database ", config.db, ": ",
                                                          db.status().message()));
   }
 
-  Coordinator::Params params;
-  params.workers = EffectiveWorkers(config);
-  params.queue_capacity = config.queue_capacity;
-  params.max_upload_bytes = config.max_upload_bytes;
-  params.max_total_bytes = config.max_total_bytes;
-  params.cache_bytes = config.cache_bytes;
-  params.region_threads = EffectiveCores(config);
-  params.region_limits.max_voxels = config.region_max_voxels;
-  params.region_limits.max_reply_bytes = config.region_max_reply_bytes;
-  params.region_limits.max_grid_cells = config.region_max_grid_cells;
-  params.prepared_cache_bytes = config.align.prepared_cache_bytes;
-  params.jobs.time_budget_seconds = config.align.time_budget_seconds;
-  params.jobs.max_candidates = config.align.max_candidates;
-  params.jobs.threads_per_alignment = config.align.threads_per_alignment;
-  params.pose_graph = config.graph;
-  params.db_path = config.db;
-  params.node_id = db_params.node_id;
-  params.job_lease_ms = lease_ms;
-  params.node.renew_seconds = config.job_lease_renew_seconds;
+  const Coordinator::Params params = CoordinatorParamsFrom(config, db_params.node_id);
   server->coordinator_ =
       std::make_unique<Coordinator>(params, std::move(*db), std::move(*aligner), logger);
   if (auto status = server->coordinator_->Start(); !status.ok()) return status;
@@ -125,15 +150,7 @@ absl::StatusOr<std::unique_ptr<AtlasServer>> AtlasServer::Start(
   if (auto status = server->coordinator_->JoinCluster(server->address_); !status.ok()) {
     return status;
   }
-  logger->info(
-      "event=started listen={} db={} node_id={} workers={} threads_per_alignment={} "
-      "align_method={} "
-      "queue_capacity={} cache_bytes={} auth={} tokens={} tls={} client_certificates={}",
-      server->address_, config.db, params.node_id, params.workers,
-      params.jobs.threads_per_alignment, config.align.method, params.queue_capacity,
-      params.cache_bytes, config.auth ? "on" : "off", config.tokens.size(),
-      config.tls.enabled() ? "on" : "off",
-      config.tls.requires_client_certificates() ? "required" : "no");
+  LogStarted(*logger, config, params, server->address_);
   return server;
 }
 
