@@ -59,8 +59,9 @@ for target in "${targets[@]}"; do
     echo "fuzz.sh: $target FAILED; the end of $log:"
     tail -n 60 "$log"
   fi
-  # libFuzzer's last status line ("#RUNS DONE cov: N ft: N corp: ...") and its final stats.
-  last=$(grep -E '^#[0-9]+' "$log" | tail -1 || true)
+  # libFuzzer's last status line ("#RUNS DONE cov: N ft: N corp: ...") and its final stats. The
+  # status line may follow the target's own output on the same line, so it is matched anywhere.
+  last=$(grep -oE '#[0-9]+[[:space:]]+(INITED|NEW|REDUCE|pulse|DONE) .*' "$log" | tail -1 || true)
   runs=$(sed -n 's/^stat::number_of_executed_units: *//p' "$log")
   summary+=("$target: $status, runs ${runs:-?}, last: ${last:-none} (log: $log)")
 done
