@@ -27,7 +27,9 @@
 #include <vector>
 
 #include "atlas/server/atlas_server.h"
+#include "atlas_backend.h"
 #include "atlas_session.h"
+#include "bench_atlasd.h"
 #include "bench_metrics.h"
 #include "bench_octree_io.h"
 #include "e2e_scenario.h"
@@ -63,19 +65,10 @@ std::unique_ptr<octomap::OcTree> ReadMap(const std::string& name) {
 class BenchAtlas {
  public:
   BenchAtlas() {
-    std::string pattern =
-        (std::filesystem::temp_directory_path() / "atlas_e2e_bench_XXXXXX").string();
-    dir_ = mkdtemp(pattern.data());
-    atlas::server::ServerConfig config;
-    config.listen = "127.0.0.1:0";
-    config.db = dir_ + "/atlas.db";
-    config.log_level = "off";
-    auto server = atlas::server::AtlasServer::Start(config, nullptr);
-    if (!server.ok()) {
-      std::fprintf(stderr, "cannot start: %s\n", std::string(server.status().message()).c_str());
-      std::abort();
-    }
-    server_ = std::move(*server);
+    dir_ = atlas::integration::MakeTempDir("atlas_e2e_bench");
+    atlas::integration::BenchAtlasdParams params;
+    params.db = dir_ + "/atlas.db";
+    server_ = atlas::integration::StartBenchAtlasd(params);
     session_ = std::make_unique<AtlasSession>(server_->address());
   }
   ~BenchAtlas() {

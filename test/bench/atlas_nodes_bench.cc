@@ -13,7 +13,6 @@
 //
 //   nice -n 19 atlas_nodes_bench --benchmark_counters_tabular=true
 #include <benchmark/benchmark.h>
-#include <stdlib.h>
 
 #include <chrono>
 #include <cstdio>
@@ -23,16 +22,19 @@
 #include <vector>
 
 #include "atlas/server/atlas_server.h"
+#include "atlas_backend.h"
 #include "atlas_session.h"
+#include "bench_atlasd.h"
 #include "bench_metrics.h"
 #include "e2e_scenario.h"
-#include "pg_test_server.h"
 #include "submap_cuts.h"
 
 namespace {
 
 using atlas::bench::SubmapCut;
+using atlas::integration::AbortBenchmark;
 using atlas::integration::AtlasSession;
+using atlas::integration::Backend;
 using atlas::integration::TidyupScenario;
 using Clock = std::chrono::steady_clock;
 
@@ -40,33 +42,6 @@ constexpr auto kJobWait = std::chrono::minutes(20);
 constexpr uint64_t kPoseSeed = 20261214;
 
 double Seconds(Clock::duration d) { return std::chrono::duration<double>(d).count(); }
-
-[[noreturn]] void Die(const std::string& what, const absl::Status& status) {
-  std::fprintf(stderr, "%s: %s\n", what.c_str(), std::string(status.message()).c_str());
-  std::abort();
-}
-
-// A fresh atlas: an SQLite file in a temporary folder, or a new database on the shared server.
-std::string FreshDb(bool postgres, const std::string& dir) {
-  if (!postgres) return dir + "/atlas.db";
-  auto server = atlas::test_pg::PgTestServer::Shared();
-  if (!server.ok()) Die("PostgreSQL test server", server.status());
-  auto url = (*server)->CreateDatabase();
-  if (!url.ok()) Die("create database", url.status());
-  return *url;
-}
-
-std::unique_ptr<atlas::server::AtlasServer> StartNode(const std::string& db) {
-  atlas::server::ServerConfig config;
-  config.listen = "127.0.0.1:0";
-  config.db = db;
-  config.log_level = "off";
-  config.workers = 1;
-  config.align.threads_per_alignment = 1;
-  auto server = atlas::server::AtlasServer::Start(config, nullptr);
-  if (!server.ok()) Die("start atlasd", server.status());
-  return std::move(*server);
-}
 
 // "full search: M of N candidate(s) matched ...": M and N, or {0, 0}.
 std::pair<int, int> SearchCounts(const std::string& reason) {
@@ -80,20 +55,23 @@ std::pair<int, int> SearchCounts(const std::string& reason) {
 }
 
 void BM_AlignedUploads(benchmark::State& state) {
-  const bool postgres = state.range(0) != 0;
+  const Backend backend = state.range(0) != 0 ? Backend::kPostgres : Backend::kSqlite;
   const auto node_count = static_cast<size_t>(state.range(1));
   const auto scenario = TidyupScenario::Load(ATLAS_TEST_DATA_DIR, kPoseSeed);
   if (scenario == nullptr) std::abort();
   const std::vector<SubmapCut> tiles = scenario->Six();
   for (auto _ : state) {
-    std::string pattern =
-        (std::filesystem::temp_directory_path() / "atlas_nodes_bench_XXXXXX").string();
-    const std::string dir = mkdtemp(pattern.data());
-    const std::string db = FreshDb(postgres, dir);
+    const std::string dir = atlas::integration::MakeTempDir("atlas_nodes_bench");
+    auto db = atlas::integration::FreshAtlas(backend, dir, "atlas");
+    if (!db.ok()) AbortBenchmark("a fresh atlas", db.status());
+    atlas::integration::BenchAtlasdParams node;  // one worker of one thread per node
+    node.db = *db;
+    node.workers = 1;
+    node.threads_per_alignment = 1;
     std::vector<std::unique_ptr<atlas::server::AtlasServer>> nodes;
     std::vector<std::unique_ptr<AtlasSession>> sessions;
     for (size_t i = 0; i < node_count; ++i) {
-      nodes.push_back(StartNode(db));
+      nodes.push_back(atlas::integration::StartBenchAtlasd(node));
       sessions.push_back(std::make_unique<AtlasSession>(nodes.back()->address()));
     }
     std::vector<uint64_t> jobs;
@@ -103,12 +81,12 @@ void BM_AlignedUploads(benchmark::State& state) {
       const auto sent = Clock::now();
       auto job = sessions[i % node_count]->Upload(TidyupScenario::RobotOf(i), tiles[i],
                                                   atlas::integration::UnknownPoseHint());
-      if (!job.ok()) Die("upload " + tiles[i].id, job.status());
+      if (!job.ok()) AbortBenchmark("upload " + tiles[i].id, job.status());
       ack_ms.push_back(1000.0 * Seconds(Clock::now() - sent));
       jobs.push_back(*job);
     }
     auto ended = sessions[0]->jobs().WaitForEnd(jobs, kJobWait);
-    if (!ended.ok()) Die("wait for the jobs", ended.status());
+    if (!ended.ok()) AbortBenchmark("wait for the jobs", ended.status());
     const double seconds = Seconds(Clock::now() - start);
     int aligned = 0, pairs = 0;
     for (const atlas::v1::Job& job : *ended) {

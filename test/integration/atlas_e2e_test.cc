@@ -4,19 +4,19 @@
 // with its pose unknown. The server must align them into one component whose poses agree with
 // the truth and whose merged region agrees with the original map; a robot's new version and its
 // odometry-posed next submap must take the refinement path; a submap of another building must
-// stay on its own; and uploads at once must end where the same uploads one by one end.
+// stay on its own; and uploads at once must end where the same uploads one by one end. The first
+// of these runs on PostgreSQL too.
 #include <gtest/gtest.h>
 #include <signal.h>
-#include <stdlib.h>
 
 #include <Eigen/Geometry>
 #include <algorithm>
-#include <filesystem>
 #include <iostream>
 #include <map>
 #include <set>
 #include <thread>
 
+#include "atlas_backend.h"
 #include "atlas_session.h"
 #include "atlasd_process.h"
 #include "bench_octree_io.h"
@@ -48,9 +48,8 @@ const Box kOtherBuildingBox =
 class AtlasE2eTest : public ::testing::Test {
  protected:
   void SetUp() override {
-    std::string pattern = (std::filesystem::temp_directory_path() / "atlas_e2e_XXXXXX").string();
-    ASSERT_NE(mkdtemp(pattern.data()), nullptr);
-    dir_ = pattern;
+    dir_ = MakeTempDir("atlas_e2e");
+    ASSERT_FALSE(dir_.empty());
     scenario_ = TidyupScenario::Load(ATLAS_TEST_DATA_DIR, kPoseSeed);
     ASSERT_NE(scenario_, nullptr) << "cannot read fr_078_tidyup.bt";
     area_ = TidyupArea();
@@ -62,26 +61,24 @@ class AtlasE2eTest : public ::testing::Test {
     for (auto& [name, process] : processes_) {
       if (process.pid > 0) StopAtlasd(process, SIGKILL, std::chrono::seconds(10));
     }
-    if (HasFailure()) {
-      std::cout << "[ logs     ] atlasd logs kept in " << dir_ << "\n";
-      return;
-    }
-    std::error_code ignored;
-    std::filesystem::remove_all(dir_, ignored);
+    RemoveUnlessFailed(dir_);
   }
 
-  // A real atlasd on its own database; its session (gRPC client and job log).
+  // A real atlasd on a fresh atlas of its own; its session (gRPC client and job log).
   AtlasSession& Start(const std::string& name) {
+    absl::StatusOr<std::string> db = FreshAtlas(backend_, dir_, name);
+    EXPECT_TRUE(db.ok()) << db.status();
     AtlasdProcess& process = processes_[name];
-    process = SpawnAtlasd(
-        ATLASD_PATH,
-        {"--db", dir_ + "/" + name + ".db", "--listen", "127.0.0.1:0", "--workers", "2"},
-        dir_ + "/" + name, kStartWait);
+    process = SpawnAtlasd(ATLASD_PATH, NodeFlags(backend_, db.ok() ? *db : std::string(), 2),
+                          dir_ + "/" + name, kStartWait);
     EXPECT_FALSE(process.address.empty()) << ReadWholeFile(process.stderr_path);
     auto& session = sessions_[name];
     session = std::make_unique<AtlasSession>(process.address);
     return *session;
   }
+
+  // The first scenario, shared by the SQLite and the PostgreSQL test (defined below).
+  void UnknownPosesJoinThenRefinementKeepsThem();
 
   double TranslationTolerance() const { return kTranslationToleranceVoxels * resolution_; }
 
@@ -147,6 +144,7 @@ class AtlasE2eTest : public ::testing::Test {
   static constexpr double kMinRecall = 0.95;
   static constexpr double kMaxOnFreeShare = 0.04;
 
+  Backend backend_ = Backend::kSqlite;
   std::string dir_;
   std::unique_ptr<TidyupScenario> scenario_;
   Box area_;
@@ -172,7 +170,9 @@ std::vector<const SubmapCut*> Pointers(const std::vector<SubmapCut>& cuts) {
   return out;
 }
 
-TEST_F(AtlasE2eTest, UnknownPosesJoinOneComponentThenRefinementKeepsThem) {
+// Six tiles of unknown pose join one component placed like the truth; a new version and an
+// odometry-posed next submap then take the refinement path and keep the poses.
+void AtlasE2eTest::UnknownPosesJoinThenRefinementKeepsThem() {
   const std::vector<SubmapCut> tiles = scenario_->Six();
   AtlasSession& session = Start("atlas");
   for (size_t i = 0; i < tiles.size(); ++i) {
@@ -222,6 +222,20 @@ TEST_F(AtlasE2eTest, UnknownPosesJoinOneComponentThenRefinementKeepsThem) {
   now.back() = &version2;
   now.push_back(&further);
   ExpectPlacedLikeTruth(*placed, now, anchor);
+}
+
+TEST_F(AtlasE2eTest, UnknownPosesJoinOneComponentThenRefinementKeepsThem) {
+  UnknownPosesJoinThenRefinementKeepsThem();
+}
+
+// The same atlas built by an atlasd on PostgreSQL (the test binary's own server, test/pg).
+class AtlasE2ePostgresTest : public AtlasE2eTest {
+ protected:
+  AtlasE2ePostgresTest() { backend_ = Backend::kPostgres; }
+};
+
+TEST_F(AtlasE2ePostgresTest, UnknownPosesJoinOneComponentThenRefinementKeepsThem) {
+  UnknownPosesJoinThenRefinementKeepsThem();
 }
 
 TEST_F(AtlasE2eTest, SubmapOfAnotherBuildingStaysUnlinked) {

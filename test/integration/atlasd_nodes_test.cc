@@ -11,16 +11,15 @@
 #include <signal.h>
 
 #include <algorithm>
-#include <filesystem>
 #include <set>
 #include <sstream>
 #include <thread>
 
 #include "atlas/storage/atlas_db.h"
+#include "atlas_backend.h"
 #include "atlas_session.h"
 #include "atlasd_process.h"
 #include "e2e_scenario.h"
-#include "pg_test_server.h"
 #include "submap_cuts.h"
 
 namespace atlas::integration {
@@ -62,12 +61,8 @@ std::string AtlasFingerprint(const v1::GetGraphResponse& graph) {
 class AtlasdNodesPostgresTest : public ::testing::Test {
  protected:
   void SetUp() override {
-    absl::StatusOr<test_pg::PgTestServer*> server = test_pg::PgTestServer::Shared();
-    ASSERT_TRUE(server.ok()) << server.status();
-    server_ = *server;
-    std::string pattern = (std::filesystem::temp_directory_path() / "atlasd_nodes_XXXXXX").string();
-    ASSERT_NE(mkdtemp(pattern.data()), nullptr);
-    dir_ = pattern;
+    dir_ = MakeTempDir("atlasd_nodes");
+    ASSERT_FALSE(dir_.empty());
     scenario_ = TidyupScenario::Load(ATLAS_TEST_DATA_DIR, kPoseSeed);
     ASSERT_NE(scenario_, nullptr) << "cannot read fr_078_tidyup.bt";
     tiles_ = scenario_->Six();
@@ -79,16 +74,11 @@ class AtlasdNodesPostgresTest : public ::testing::Test {
       node.session.reset();
       if (node.process.pid > 0) StopAtlasd(node.process, SIGKILL, std::chrono::seconds(10));
     }
-    if (HasFailure()) {
-      std::cout << "[ logs     ] atlasd logs kept in " << dir_ << "\n";
-      return;
-    }
-    std::error_code ignored;
-    std::filesystem::remove_all(dir_, ignored);
+    RemoveUnlessFailed(dir_);
   }
 
   std::string NewDatabase() {
-    absl::StatusOr<std::string> url = server_->CreateDatabase();
+    absl::StatusOr<std::string> url = FreshAtlas(Backend::kPostgres, dir_, "");
     EXPECT_TRUE(url.ok()) << url.status();
     return url.ok() ? *url : std::string();
   }
@@ -96,9 +86,7 @@ class AtlasdNodesPostgresTest : public ::testing::Test {
   // Starts a node on `url` with short leases (2 s, renewed every 0.5 s); its index in nodes_.
   size_t StartNode(const std::string& url, const std::string& name) {
     Node node;
-    node.process = SpawnAtlasd(ATLASD_PATH,
-                               {"--db", url, "--listen", "127.0.0.1:0", "--workers", "1",
-                                "--job-lease-seconds", "2", "--job-lease-renew-seconds", "0.5"},
+    node.process = SpawnAtlasd(ATLASD_PATH, NodeFlags(Backend::kPostgres, url, 1),
                                dir_ + "/" + name, kStartWait);
     EXPECT_FALSE(node.process.address.empty()) << ReadWholeFile(node.process.stderr_path);
     if (!node.process.address.empty()) {
@@ -157,7 +145,6 @@ class AtlasdNodesPostgresTest : public ::testing::Test {
     }
   }
 
-  test_pg::PgTestServer* server_ = nullptr;
   std::string dir_;
   std::unique_ptr<TidyupScenario> scenario_;
   std::vector<SubmapCut> tiles_;

@@ -7,15 +7,13 @@
 #include <signal.h>
 #include <sys/wait.h>
 
-#include <filesystem>
-#include <iostream>
 #include <sstream>
 
 #include "atlas/storage/atlas_db.h"
+#include "atlas_backend.h"
 #include "atlas_session.h"
 #include "atlasd_process.h"
 #include "e2e_scenario.h"
-#include "pg_test_server.h"
 #include "submap_cuts.h"
 
 namespace atlas::integration {
@@ -37,14 +35,11 @@ std::string OctreeBytes(const octomap::OcTree& tree) {
 class AtlasdPostgresTest : public ::testing::Test {
  protected:
   void SetUp() override {
-    absl::StatusOr<test_pg::PgTestServer*> server = test_pg::PgTestServer::Shared();
-    ASSERT_TRUE(server.ok()) << server.status();
-    absl::StatusOr<std::string> url = (*server)->CreateDatabase();
+    dir_ = MakeTempDir("atlasd_pg");
+    ASSERT_FALSE(dir_.empty());
+    absl::StatusOr<std::string> url = FreshAtlas(Backend::kPostgres, dir_, "");
     ASSERT_TRUE(url.ok()) << url.status();
     url_ = *url;
-    std::string pattern = (std::filesystem::temp_directory_path() / "atlasd_pg_XXXXXX").string();
-    ASSERT_NE(mkdtemp(pattern.data()), nullptr);
-    dir_ = pattern;
     scenario_ = TidyupScenario::Load(ATLAS_TEST_DATA_DIR, kPoseSeed);
     ASSERT_NE(scenario_, nullptr) << "cannot read fr_078_tidyup.bt";
   }
@@ -52,12 +47,7 @@ class AtlasdPostgresTest : public ::testing::Test {
   void TearDown() override {
     session_.reset();
     if (process_.pid > 0) StopAtlasd(process_, SIGKILL, std::chrono::seconds(10));
-    if (HasFailure()) {
-      std::cout << "[ logs     ] atlasd logs kept in " << dir_ << "\n";
-      return;
-    }
-    std::error_code ignored;
-    std::filesystem::remove_all(dir_, ignored);
+    RemoveUnlessFailed(dir_);
   }
 
   void Start(const std::string& name) {

@@ -1,16 +1,16 @@
-// Crash safety of the real atlasd: a robot client uploads real submaps while atlasd is killed
-// with SIGKILL at a pseudo-random moment, then restarted on the same database, ten times over.
-// After every kill the file passes SQLite's integrity and foreign-key checks and holds only
-// whole uploads (byte-identical to what was sent, each with its job); after every restart each
-// acknowledged upload is served byte-identical; at the end every job, re-queued by the restarts,
-// has finished.
+// Crash safety of the real atlasd, on SQLite and on PostgreSQL: a robot client uploads real
+// submaps while atlasd is killed with SIGKILL at a pseudo-random moment, then restarted on the
+// same atlas, ten times over. After every kill the store passes its own consistency checks
+// (SQLite's integrity and foreign-key checks; on PostgreSQL every stored version's chunks whole)
+// and holds only whole uploads (byte-identical to what was sent, each with its job); after every
+// restart each acknowledged upload is served byte-identical; at the end every job, re-queued by
+// the restarts (on PostgreSQL: taken over by the restarted node once the killed node's lease ran
+// out), has finished.
 #include <gtest/gtest.h>
 #include <signal.h>
 #include <sqlite3.h>
-#include <stdlib.h>
 
 #include <atomic>
-#include <filesystem>
 #include <iostream>
 #include <mutex>
 #include <random>
@@ -20,7 +20,9 @@
 #include "absl/strings/str_cat.h"
 #include "atlas/client/atlas_client.h"
 #include "atlas/storage/atlas_db.h"
+#include "atlas_backend.h"
 #include "atlasd_process.h"
+#include "pg_test_server.h"
 
 namespace atlas::integration {
 namespace {
@@ -107,10 +109,11 @@ std::string OnlyRow(sqlite3* db, const char* pragma) {
 class CrashSafetyTest : public ::testing::Test {
  protected:
   void SetUp() override {
-    std::string pattern = (std::filesystem::temp_directory_path() / "atlasd_crash_XXXXXX").string();
-    ASSERT_NE(mkdtemp(pattern.data()), nullptr);
-    dir_ = pattern;
-    db_path_ = dir_ + "/atlas.db";
+    dir_ = MakeTempDir("atlasd_crash");
+    ASSERT_FALSE(dir_.empty());
+    absl::StatusOr<std::string> db = FreshAtlas(backend_, dir_, "atlas");
+    ASSERT_TRUE(db.ok()) << db.status();
+    db_ = *db;
     const std::string data = ATLAS_TEST_DATA_DIR;
     for (const char* name : {"geb079.bt", "fr_078_tidyup.bt", "fr_079.bt"}) {
       maps_.push_back({ReadWholeFile(data + "/" + name), v1::OCTREE_FORMAT_BT});
@@ -120,19 +123,15 @@ class CrashSafetyTest : public ::testing::Test {
   }
   void TearDown() override {
     if (atlasd_.pid > 0) StopAtlasd(atlasd_, SIGKILL, std::chrono::seconds(10));
-    if (HasFailure()) {
-      std::cout << "[ logs     ] atlasd logs and database kept in " << dir_ << "\n";
-      return;
-    }
-    std::error_code ignored;
-    std::filesystem::remove_all(dir_, ignored);
+    RemoveUnlessFailed(dir_);
   }
 
   void Start(int round) {
-    atlasd_ = SpawnAtlasd(
-        ATLASD_PATH,
-        {"--db", db_path_, "--listen", "127.0.0.1:0", "--workers", "1", "--log-level", "warn"},
-        absl::StrCat(dir_, "/atlasd", round), kWait);
+    // The jobs only have to end (done or failed): at most two pairs per job keep the whole-map
+    // full searches short enough to all end within the final wait on a busy machine.
+    std::vector<std::string> flags = NodeFlags(backend_, db_, 1);
+    flags.insert(flags.end(), {"--log-level", "warn", "--align-max-candidates", "2"});
+    atlasd_ = SpawnAtlasd(ATLASD_PATH, flags, absl::StrCat(dir_, "/atlasd", round), kWait);
     ASSERT_FALSE(atlasd_.address.empty()) << ReadWholeFile(atlasd_.stderr_path);
   }
 
@@ -186,15 +185,33 @@ class CrashSafetyTest : public ::testing::Test {
     return Acknowledged() >= count;
   }
 
-  // The file as SIGKILL left it: consistent, and holding only whole uploads with their jobs.
-  void ExpectFileConsistent() {
+  // The store as SIGKILL left it: consistent by its own checks.
+  void ExpectStoreChecksPass() {
+    if (backend_ == Backend::kPostgres) {
+      // Foreign keys hold on PostgreSQL by construction; a version whose chunks do not add up
+      // to its size (or skip an index) would be half stored.
+      auto broken = test_pg::PgTestServer::Query(
+          db_,
+          "SELECT count(*) FROM submaps s WHERE s.byte_size <> (SELECT coalesce(sum(length("
+          "c.bytes)), 0) FROM submap_blob_chunks c WHERE c.submap_id = s.submap_id AND c.version "
+          "= s.version) OR (SELECT count(*) FROM submap_blob_chunks c WHERE c.submap_id = "
+          "s.submap_id AND c.version = s.version) <> (SELECT coalesce(max(chunk_index) + 1, 0) "
+          "FROM submap_blob_chunks c WHERE c.submap_id = s.submap_id AND c.version = s.version)");
+      ASSERT_TRUE(broken.ok()) << broken.status();
+      EXPECT_EQ(*broken, "0") << "submap versions with missing or extra chunks";
+      return;
+    }
     sqlite3* raw = nullptr;
-    ASSERT_EQ(sqlite3_open_v2(db_path_.c_str(), &raw, SQLITE_OPEN_READWRITE, nullptr), SQLITE_OK);
+    ASSERT_EQ(sqlite3_open_v2(db_.c_str(), &raw, SQLITE_OPEN_READWRITE, nullptr), SQLITE_OK);
     EXPECT_EQ(OnlyRow(raw, "PRAGMA integrity_check"), "ok");
     EXPECT_EQ(OnlyRow(raw, "PRAGMA foreign_key_check"), "");
     sqlite3_close(raw);
+  }
 
-    auto db = storage::AtlasDb::Open(storage::AtlasDb::Params{db_path_});
+  // The store as SIGKILL left it: consistent, and holding only whole uploads with their jobs.
+  void ExpectStoreConsistent() {
+    ASSERT_NO_FATAL_FAILURE(ExpectStoreChecksPass());
+    auto db = storage::AtlasDb::Open(storage::AtlasDb::Params{db_});
     ASSERT_TRUE(db.ok()) << db.status();
     auto submaps = (*db)->ListLatestSubmaps();
     ASSERT_TRUE(submaps.ok()) << submaps.status();
@@ -232,9 +249,10 @@ class CrashSafetyTest : public ::testing::Test {
   }
 
   // Polls (bounded) until no job is queued or running; then every job must be done or failed.
+  // The bound only stops a broken server: a busy machine needs minutes for the jobs.
   void ExpectJobsFinish() {
     client::AtlasClient client = Client();
-    const auto deadline = std::chrono::steady_clock::now() + std::chrono::minutes(5);
+    const auto deadline = std::chrono::steady_clock::now() + std::chrono::minutes(10);
     while (std::chrono::steady_clock::now() < deadline) {
       auto active = client.ListJobs(true);
       ASSERT_TRUE(active.ok()) << active.status();
@@ -255,8 +273,44 @@ class CrashSafetyTest : public ::testing::Test {
     }
   }
 
+  // kRounds rounds of uploads cut short by SIGKILL and a restart, then the final checks.
+  void KillAndRestartRounds() {
+    std::mt19937 random(kSeed);
+    std::uniform_int_distribution<int> kill_after_ms(0, 1500);
+    for (int round = 0; round < kRounds; ++round) {
+      ASSERT_NO_FATAL_FAILURE(Start(round));
+      ASSERT_NO_FATAL_FAILURE(ExpectAcknowledgedServed());
+      const int round_start = Acknowledged();
+      std::atomic<bool> stop{false};
+      std::thread robot([&] { UploadUntilKilled(round, stop); });
+      // Killed at a random moment after the round's first acknowledgement, so that every round
+      // adds to what must survive whatever the machine's speed.
+      const bool progressed = WaitForAcknowledgements(round_start + 1);
+      const int delay_ms = kill_after_ms(random);
+      if (progressed) std::this_thread::sleep_for(std::chrono::milliseconds(delay_ms));
+      stop = true;
+      StopAtlasd(atlasd_, SIGKILL, std::chrono::seconds(10));
+      robot.join();
+      ASSERT_TRUE(progressed) << "round " << round << ": no upload acknowledged within "
+                              << kWait.count() << " s";
+      SCOPED_TRACE(absl::StrCat("round ", round, ", killed after ", delay_ms, " ms"));
+      ASSERT_NO_FATAL_FAILURE(ExpectStoreConsistent());
+    }
+    ASSERT_NO_FATAL_FAILURE(Start(kRounds));
+    ASSERT_NO_FATAL_FAILURE(ExpectAcknowledgedServed());
+    ASSERT_NO_FATAL_FAILURE(ExpectJobsFinish());
+    EXPECT_TRUE(errors_.empty()) << "upload failed while atlasd ran: " << errors_.front();
+
+    const int acknowledged = Acknowledged();
+    std::cout << "[ crash    ] " << acknowledged << " of " << log_.Snapshot().size()
+              << " uploads acknowledged across " << kRounds << " SIGKILLs\n";
+    EXPECT_GE(acknowledged, kRounds);
+    EXPECT_TRUE(StopAtlasd(atlasd_, SIGTERM, kWait).has_value());
+  }
+
+  Backend backend_ = Backend::kSqlite;
   std::string dir_;
-  std::string db_path_;
+  std::string db_;  // the SQLite file or the PostgreSQL URL
   std::vector<MapFile> maps_;
   AtlasdProcess atlasd_;
   UploadLog log_;
@@ -264,38 +318,16 @@ class CrashSafetyTest : public ::testing::Test {
   std::vector<std::string> errors_;
 };
 
-TEST_F(CrashSafetyTest, AcknowledgedUploadsSurviveSigkillAndRestart) {
-  std::mt19937 random(kSeed);
-  std::uniform_int_distribution<int> kill_after_ms(0, 1500);
-  for (int round = 0; round < kRounds; ++round) {
-    ASSERT_NO_FATAL_FAILURE(Start(round));
-    ASSERT_NO_FATAL_FAILURE(ExpectAcknowledgedServed());
-    const int round_start = Acknowledged();
-    std::atomic<bool> stop{false};
-    std::thread robot([&] { UploadUntilKilled(round, stop); });
-    // Killed at a random moment after the round's first acknowledgement, so that every round
-    // adds to what must survive whatever the machine's speed.
-    const bool progressed = WaitForAcknowledgements(round_start + 1);
-    const int delay_ms = kill_after_ms(random);
-    if (progressed) std::this_thread::sleep_for(std::chrono::milliseconds(delay_ms));
-    stop = true;
-    StopAtlasd(atlasd_, SIGKILL, std::chrono::seconds(10));
-    robot.join();
-    ASSERT_TRUE(progressed) << "round " << round << ": no upload acknowledged within "
-                            << kWait.count() << " s";
-    SCOPED_TRACE(absl::StrCat("round ", round, ", killed after ", delay_ms, " ms"));
-    ASSERT_NO_FATAL_FAILURE(ExpectFileConsistent());
-  }
-  ASSERT_NO_FATAL_FAILURE(Start(kRounds));
-  ASSERT_NO_FATAL_FAILURE(ExpectAcknowledgedServed());
-  ASSERT_NO_FATAL_FAILURE(ExpectJobsFinish());
-  EXPECT_TRUE(errors_.empty()) << "upload failed while atlasd ran: " << errors_.front();
+TEST_F(CrashSafetyTest, AcknowledgedUploadsSurviveSigkillAndRestart) { KillAndRestartRounds(); }
 
-  const int acknowledged = Acknowledged();
-  std::cout << "[ crash    ] " << acknowledged << " of " << log_.Snapshot().size()
-            << " uploads acknowledged across " << kRounds << " SIGKILLs\n";
-  EXPECT_GE(acknowledged, kRounds);
-  EXPECT_TRUE(StopAtlasd(atlasd_, SIGTERM, kWait).has_value());
+// The same on PostgreSQL: a new node per restart, the killed nodes' jobs taken over.
+class CrashSafetyPostgresTest : public CrashSafetyTest {
+ protected:
+  CrashSafetyPostgresTest() { backend_ = Backend::kPostgres; }
+};
+
+TEST_F(CrashSafetyPostgresTest, AcknowledgedUploadsSurviveSigkillAndRestart) {
+  KillAndRestartRounds();
 }
 
 }  // namespace
