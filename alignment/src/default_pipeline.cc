@@ -46,6 +46,8 @@ StageOutcome SearchYaw(const DefaultPair& pair, const PosePrior* prior,
   }
   result->scores["yaw_steps"] = stats.yaw_steps;
   result->scores["search_cell"] = stats.cell;
+  result->scores["search_grid_cells"] = static_cast<double>(stats.grid_x) * stats.grid_y;
+  result->scores["coarse_yaw_steps"] = stats.coarse_yaw_steps;
   if (stats.stopped_early && peaks->empty()) return context.StopRefusal("yaw_search");
   if (peaks->empty()) {
     return Refusal{AlignReason::kNoHypothesis,
@@ -130,6 +132,8 @@ StageOutcome Decide(const DefaultPair& pair, const std::vector<Candidate>& candi
   std::sort(passing.begin(), passing.end(), by_score);
   std::sort(evaluated.begin(), evaluated.end(), by_score);
   result->scores["passing_hypotheses"] = static_cast<double>(passing.size());
+  result->scores["finest_skipped"] = static_cast<double>(std::count_if(
+      candidates.begin(), candidates.end(), [](const Candidate& c) { return c.finest_skipped; }));
   const bool all_evaluated = evaluated.size() == candidates.size();
   if (passing.empty()) {
     const Candidate& best = *evaluated.front();

@@ -18,7 +18,8 @@ DefaultPair::DefaultPair(const YawMap& scene, const YawMap& model, const YawSear
       verifier_(params.verify),
       scene_v_(scene.verify.view()),
       model_v_(model.verify.view()),
-      icp_(params.icp, scene.points_level, scene.normals_level, scene.working_resolution) {}
+      icp_(params.icp, scene.points_level, scene.normals_level, scene.working_resolution),
+      model_sampled_(icp_.SampleSource(model.points_level)) {}
 
 Eigen::Isometry3d DefaultPair::FromLevel(const Eigen::Isometry3d& T_ls_lm) const {
   const Eigen::Isometry3d R_ls(scene_.leveling.R_level_map);
@@ -37,12 +38,34 @@ Verification DefaultPair::Verify(const Eigen::Isometry3d& T_scene_model) const {
 }
 
 void DefaultPair::RefineAndVerify(const Eigen::Isometry3d& T_ls_lm, Candidate* c) const {
-  c->icp = icp_.Align(model_.points_level, T_ls_lm, ShouldStop());
+  const IcpResult coarse = icp_.AlignCoarse(model_sampled_, T_ls_lm, ShouldStop());
+  if (coarse.stopped) {
+    c->icp = coarse;
+    return;  // evaluated stays false
+  }
+  if (coarse.ok && SkipsFinestLevel(coarse, c)) return;
+  c->icp = coarse.ok ? icp_.AlignFinest(model_sampled_, coarse, ShouldStop()) : coarse;
   if (c->icp.stopped) return;                        // evaluated stays false
   if (!c->icp.ok) c->icp.T_target_source = T_ls_lm;  // verify the unrefined pose instead
   c->T_scene_model = FromLevel(c->icp.T_target_source);
   c->verification = Verify(c->T_scene_model);
   c->evaluated = true;
+}
+
+// Wrong hypotheses spend most of their ICP time at the finest level, with the most points and
+// the most iterations. One that fails verification with a low score after the coarse levels is
+// judged there: the finest level moves a pose by centimetres and cannot make it pass.
+bool DefaultPair::SkipsFinestLevel(const IcpResult& coarse, Candidate* c) const {
+  if (!params_.icp.skip_finest || icp_.levels() < 2) return false;
+  const Eigen::Isometry3d T = FromLevel(coarse.T_target_source);
+  Verification v = Verify(T);
+  if (v.passes || v.score > params_.icp.skip_finest_max_score) return false;
+  c->icp = coarse;
+  c->T_scene_model = T;
+  c->verification = std::move(v);
+  c->evaluated = true;
+  c->finest_skipped = true;
+  return true;
 }
 
 double DefaultPair::CentroidDistance(const Eigen::Isometry3d& a, const Eigen::Isometry3d& b) const {

@@ -29,6 +29,7 @@ struct Candidate {
   Eigen::Isometry3d T_scene_model = Eigen::Isometry3d::Identity();  // original map frames
   Verification verification;
   bool evaluated = false;
+  bool finest_skipped = false;  // judged after the coarse ICP levels (hopeless there)
 };
 
 class DefaultPair {
@@ -52,7 +53,8 @@ class DefaultPair {
   Eigen::Isometry3d ToLevel(const Eigen::Isometry3d& T_scene_model) const;
   Verification Verify(const Eigen::Isometry3d& T_scene_model) const;
   // ICP from T_ls_lm (all levels), then verification; fills c->icp, T_scene_model,
-  // verification, evaluated (false when stopped).
+  // verification, evaluated (false when stopped). A hypothesis that is hopeless after the
+  // coarse levels (IcpParams::skip_finest) is verified there instead.
   void RefineAndVerify(const Eigen::Isometry3d& T_ls_lm, Candidate* c) const;
 
   // Distance of the model centroid under a and b, metres: the same hypothesis when both this and
@@ -62,6 +64,9 @@ class DefaultPair {
   bool SamePose(const Eigen::Isometry3d& a, const Eigen::Isometry3d& b) const;
 
  private:
+  // Verifies the pose after the coarse levels; true (and c filled) when it is hopeless there.
+  bool SkipsFinestLevel(const IcpResult& coarse, Candidate* c) const;
+
   const YawMap& scene_;
   const YawMap& model_;
   const YawSearchParams& params_;
@@ -69,6 +74,7 @@ class DefaultPair {
   OccupancyVerifier verifier_;
   VerifyMap scene_v_, model_v_;
   PointToPlaneIcp icp_;
+  std::vector<Eigen::Vector3f> model_sampled_;  // the model points every hypothesis's ICP uses
 };
 
 // Refuses maps whose working clouds are too small to align; exports their sizes and tilts.

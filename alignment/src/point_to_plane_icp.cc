@@ -139,12 +139,21 @@ IcpResult PointToPlaneIcp::RunLevel(const std::vector<Eigen::Vector3f>& source, 
 IcpResult PointToPlaneIcp::Align(const std::vector<Eigen::Vector3f>& source,
                                  const Eigen::Isometry3d& T_target_source_initial,
                                  const StopPredicate& should_stop) const {
-  const std::vector<Eigen::Vector3f> sub =
+  const std::vector<Eigen::Vector3f> sampled =
       Subsample(source, static_cast<size_t>(params_.max_points));
+  const IcpResult coarse = AlignCoarse(sampled, T_target_source_initial, should_stop);
+  if (!coarse.ok) return coarse;
+  return AlignFinest(sampled, coarse, should_stop);
+}
+
+IcpResult PointToPlaneIcp::AlignCoarse(const std::vector<Eigen::Vector3f>& sub,
+                                       const Eigen::Isometry3d& T_target_source_initial,
+                                       const StopPredicate& should_stop) const {
   IcpResult result;
   result.T_target_source = T_target_source_initial;
+  result.ok = true;
   int iterations = 0;
-  for (size_t l = 0; l < levels_.size(); ++l) {
+  for (size_t l = 0; l + 1 < levels_.size(); ++l) {
     // Coarse levels need fewer points: halve per level above the finest.
     const size_t keep = std::max<size_t>(static_cast<size_t>(params_.min_correspondences) * 4,
                                          sub.size() >> std::min<size_t>(levels_.size() - 1 - l, 8));
@@ -154,6 +163,14 @@ IcpResult PointToPlaneIcp::Align(const std::vector<Eigen::Vector3f>& source,
     if (!result.ok) break;
   }
   result.iterations = iterations;
+  return result;
+}
+
+IcpResult PointToPlaneIcp::AlignFinest(const std::vector<Eigen::Vector3f>& sampled,
+                                       const IcpResult& coarse,
+                                       const StopPredicate& should_stop) const {
+  IcpResult result = RunLevel(sampled, *levels_.back(), coarse.T_target_source, should_stop);
+  result.iterations += coarse.iterations;
   return result;
 }
 

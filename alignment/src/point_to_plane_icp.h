@@ -36,6 +36,11 @@ struct IcpResult {
 // Polled between iterations; true stops the ICP (the result is then not ok). May be empty.
 using StopPredicate = std::function<bool()>;
 
+// Deterministic subsample of at most `max_points` indices' points (stride through a fixed
+// shuffle).
+std::vector<Eigen::Vector3f> Subsample(const std::vector<Eigen::Vector3f>& points,
+                                       size_t max_points);
+
 class PointToPlaneIcp {
  public:
   // target points with unit normals (points whose normal is zero are not used).
@@ -48,6 +53,18 @@ class PointToPlaneIcp {
   IcpResult Align(const std::vector<Eigen::Vector3f>& source,
                   const Eigen::Isometry3d& T_target_source_initial,
                   const StopPredicate& should_stop = {}) const;
+  // Align() in two steps, on `sampled` = SampleSource(source), which a caller aligning the same
+  // source from many initial poses keeps: every level but the finest, then the finest from
+  // where that ended.
+  std::vector<Eigen::Vector3f> SampleSource(const std::vector<Eigen::Vector3f>& source) const {
+    return Subsample(source, static_cast<size_t>(params_.max_points));
+  }
+  IcpResult AlignCoarse(const std::vector<Eigen::Vector3f>& sampled,
+                        const Eigen::Isometry3d& T_target_source_initial,
+                        const StopPredicate& should_stop = {}) const;
+  IcpResult AlignFinest(const std::vector<Eigen::Vector3f>& sampled, const IcpResult& coarse,
+                        const StopPredicate& should_stop = {}) const;
+  size_t levels() const { return levels_.size(); }
   // The finest level only, with every point of `source` (up to 4 x max_points).
   IcpResult RefineFine(const std::vector<Eigen::Vector3f>& source,
                        const Eigen::Isometry3d& T_target_source_initial,
@@ -76,10 +93,5 @@ class PointToPlaneIcp {
   IcpParams params_;
   std::vector<std::unique_ptr<Level>> levels_;  // coarse to fine
 };
-
-// Deterministic subsample of at most `max_points` indices' points (stride through a fixed
-// shuffle).
-std::vector<Eigen::Vector3f> Subsample(const std::vector<Eigen::Vector3f>& points,
-                                       size_t max_points);
 
 }  // namespace atlas::alignment

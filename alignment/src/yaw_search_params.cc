@@ -44,6 +44,8 @@ ParamTable YawSearchParamTable(YawSearchParams& p) {
       {"icp.damping", &p.icp.damping, 0.0, 1e3},
       {"icp.min_correspondences", &p.icp.min_correspondences, 3, 1e9},
       {"icp.final_full_resolution", &p.icp.final_full_resolution},
+      {"icp.skip_finest", &p.icp.skip_finest},
+      {"icp.skip_finest_max_score", &p.icp.skip_finest_max_score, -100.0, 100.0},
       {"refine.max_translation", &p.refine.max_translation, 0.0, 1e3},
       {"refine.max_rotation_deg", &p.refine.max_rotation_deg, 0.0, 180.0},
   };

@@ -61,6 +61,22 @@ TEST(AlignerTest, AlignsAGeb079Pair) {
   EXPECT_DOUBLE_EQ(result.runner_up_score, result.scores.at("second_score"));
 }
 
+// Hypotheses that are hopeless after the coarse ICP levels skip the finest one; the winner is
+// never among them, so the answer is the one the full ICP of every hypothesis gives.
+TEST(AlignerTest, SkippingTheFinestLevelKeepsTheAnswer) {
+  AlignerParams full_params = Unhurried();
+  ASSERT_TRUE(SetAlignerParam(full_params, "yaw.icp.skip_finest", std::string_view("false")).ok());
+  const AlignResult skipping = Make().Align(*Pair().scene, *Pair().model);
+  const AlignResult full = Make(full_params).Align(*Pair().scene, *Pair().model);
+  ExpectPose(skipping, Pair().truth, 1.0, 0.16);
+  ExpectPose(full, Pair().truth, 1.0, 0.16);
+  EXPECT_GT(skipping.scores.at("finest_skipped"), 0);
+  EXPECT_EQ(full.scores.at("finest_skipped"), 0);
+  EXPECT_TRUE(skipping.T_scene_model.isApprox(full.T_scene_model, 1e-9));
+  EXPECT_DOUBLE_EQ(skipping.verification_score, full.verification_score);
+  EXPECT_DOUBLE_EQ(skipping.runner_up_score, full.runner_up_score);
+}
+
 // The facade makes the smaller map the scene; the answer is always in the caller's terms.
 TEST(AlignerTest, SwappedInputsGiveTheInverse) {
   const Aligner aligner = Make();

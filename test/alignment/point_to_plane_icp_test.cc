@@ -76,6 +76,27 @@ TEST(IcpConvergenceFarTest, FarFromTheOriginConvergesAsAtHome) {
   EXPECT_LT(TranslationError(result.T_target_source, truth), 0.1);
 }
 
+// The pipeline runs the levels in two steps on a source sampled once for all its hypotheses;
+// together the steps are Align().
+TEST(IcpStepsTest, CoarseThenFinestIsAlign) {
+  const Transform T_source_target = MakePose(90.0, 1.0, -2.0, Eigen::Vector3d(3.0, -4.0, 0.2));
+  const Problem problem = MakeProblem(T_source_target);
+  const Transform initial =
+      MakePose(2.0, 0.0, 0.0, Eigen::Vector3d(0.2, -0.15, 0.1)) * T_source_target.inverse();
+  const PointToPlaneIcp icp(IcpParams{}, problem.target, problem.normals, 0.1);
+  ASSERT_EQ(icp.levels(), 3u);
+  const std::vector<Eigen::Vector3f> sampled = icp.SampleSource(problem.source);
+  const IcpResult coarse = icp.AlignCoarse(sampled, initial);
+  ASSERT_TRUE(coarse.ok);
+  const IcpResult stepped = icp.AlignFinest(sampled, coarse);
+  const IcpResult whole = icp.Align(problem.source, initial);
+  ASSERT_TRUE(stepped.ok);
+  EXPECT_TRUE(stepped.T_target_source.isApprox(whole.T_target_source, 1e-12));
+  EXPECT_EQ(stepped.iterations, whole.iterations);
+  EXPECT_GT(stepped.iterations, coarse.iterations);
+  EXPECT_EQ(stepped.correspondences, whole.correspondences);
+}
+
 TEST(IcpEdgeTest, NoOverlapReportsFailure) {
   const Problem problem = MakeProblem(Transform::Identity());
   const PointToPlaneIcp icp(IcpParams{}, problem.target, problem.normals, 0.1);

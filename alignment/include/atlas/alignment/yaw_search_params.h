@@ -46,7 +46,7 @@ struct CorrelationParams {
   int coarse_factor = 2;             // unitless
   double coarse_yaw_step_deg = 4.0;  // degrees; yaw sampling of the coarse pass
   int refine_yaws = 16;              // coarse yaws refined (each covers a coarse step of yaw)
-  int coarse_min_cells = 65536;      // cells of the full-resolution FFT grid (256 x 256) below
+  int coarse_min_cells = 16384;      // cells of the full-resolution FFT grid (128 x 128) below
                                      // which the coarse pass is skipped
 };
 
@@ -74,6 +74,11 @@ struct IcpParams {
   double damping = 1e-3;                   // Levenberg damping on the normal equations (unitless)
   int min_correspondences = 50;            // fewer: the hypothesis is dropped
   bool final_full_resolution = true;       // a last level with full-resolution model points
+  // A hypothesis that fails occupancy verification after the coarse levels with a score at most
+  // skip_finest_max_score is judged there, without the finest level (the costliest, and it
+  // moves a pose by centimetres only).
+  bool skip_finest = true;
+  double skip_finest_max_score = 0.0;  // unitless occupancy score (agree - weight x conflict)
 };
 
 // Aligner::Refine(): local refinement from a given guess. A refined pose farther than this from
