@@ -71,21 +71,23 @@ void ExpectTopPeakIsTheTruth(const SearchRun& run) {
 
 class YawSearchTest : public ::testing::TestWithParam<double> {};
 
-// The right yaw and x-y come out as the top peak for any yaw (no yaw prior). These crops' images
-// are small, so every yaw is searched at the full resolution.
+// The right yaw and x-y come out as the top peak for any yaw (no yaw prior), every yaw searched
+// at the full resolution (no coarse pass).
 TEST_P(YawSearchTest, TopPeakIsTheTruth) {
-  const SearchRun run = RunSearch(GetParam(), CorrelationParams{});
+  CorrelationParams exhaustive;
+  exhaustive.coarse_factor = 1;
+  const SearchRun run = RunSearch(GetParam(), exhaustive);
   EXPECT_EQ(run.stats.coarse_yaw_steps, 0);
   EXPECT_EQ(run.stats.yaw_steps, 180);
   ExpectTopPeakIsTheTruth(run);
 }
 
-// With the coarse pass forced on, all 90 coarse yaws are tried and only the fine yaws around the
-// best 16 are searched at the full resolution, and the truth still comes out on top.
+// By default, images of building-sized crops (at least 128 x 128 cells) get the coarse pass: all
+// 90 coarse yaws are tried and only the fine yaws around the best 16 are searched at the full
+// resolution, and the truth still comes out on top.
 TEST_P(YawSearchTest, CoarseToFineKeepsTheTruthOnTop) {
-  CorrelationParams params;
-  params.coarse_min_cells = 0;
-  const SearchRun run = RunSearch(GetParam(), params);
+  const SearchRun run = RunSearch(GetParam(), CorrelationParams{});
+  EXPECT_GE(run.stats.grid_x * run.stats.grid_y, CorrelationParams{}.coarse_min_cells);
   EXPECT_EQ(run.stats.coarse_yaw_steps, 90);
   EXPECT_GT(run.stats.yaw_steps, 90);
   EXPECT_LE(run.stats.yaw_steps, 90 + 3 * 16);
