@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <future>
 #include <thread>
 
 #include "atlas/alignment/frames.h"
@@ -63,19 +64,27 @@ absl::Status CheckRanges(const ParamTable& table, const std::string& prefix) {
   return absl::OkStatus();
 }
 
-absl::StatusOr<std::shared_ptr<const PreparedMap::Data>> PrepareData(
-    const octomap::OcTree& tree, const AlignerParams& params, int threads,
-    const PipelineContext& context) {
+absl::Status CheckTree(const octomap::OcTree& tree) {
   if (!(tree.getResolution() > 0)) {
     return absl::InvalidArgumentError("the octree has no valid resolution");
   }
   if (tree.getNumLeafNodes() == 0) return absl::InvalidArgumentError("the octree is empty");
+  return absl::OkStatus();
+}
+
+using PreparedData = absl::StatusOr<std::shared_ptr<const PreparedMap::Data>>;
+
+// `grid`: see PrepareYawMap (default method only).
+PreparedData PrepareData(const octomap::OcTree& tree, const AlignerParams& params, int threads,
+                         const PipelineContext& context, GridHandoff* grid = nullptr) {
+  if (absl::Status bad = CheckTree(tree); !bad.ok()) return bad;
   auto data = std::make_shared<PreparedMap::Data>();
   data->method = params.method;
   data->resolution = tree.getResolution();
   data->occupied_voxels = OccupiedVoxels(tree);
   if (IsDefault(params.method)) {
-    absl::StatusOr<std::unique_ptr<YawMap>> yaw = PrepareYawMap(tree, params.yaw, threads, context);
+    absl::StatusOr<std::unique_ptr<YawMap>> yaw =
+        PrepareYawMap(tree, params.yaw, threads, context, grid);
     if (!yaw.ok()) return yaw.status();
     data->signature =
         ComputeSignature((*yaw)->points_level, (*yaw)->normals_level, (*yaw)->working_resolution);
@@ -101,6 +110,25 @@ absl::StatusOr<std::shared_ptr<const PreparedMap::Data>> PrepareData(
   data->size_bytes += sizeof(PreparedMap::Data) + data->method.capacity() +
                       data->signature.histogram.capacity() * sizeof(float);
   return std::shared_ptr<const PreparedMap::Data>(std::move(data));
+}
+
+// Two threads, one map each. The verification grid needs only the tree: when the smaller map
+// (by octree nodes) is done first, its thread builds the larger map's grid while the other thread
+// is still on the larger map's clouds.
+void PrepareBoth(const AlignerParams& params, const octomap::OcTree& scene,
+                 const octomap::OcTree& model, int threads, const PipelineContext& context,
+                 PreparedData prepared[2]) {
+  const int larger = model.size() >= scene.size() ? 1 : 0;
+  const octomap::OcTree* trees[2] = {&scene, &model};
+  const bool handoff = IsDefault(params.method) && CheckTree(*trees[larger]).ok();
+  GridHandoff grid(*trees[larger], params.yaw.verify);
+  std::thread worker([&] {
+    prepared[larger] =
+        PrepareData(*trees[larger], params, threads / 2, context, handoff ? &grid : nullptr);
+  });
+  prepared[1 - larger] = PrepareData(*trees[1 - larger], params, threads - threads / 2, context);
+  if (handoff) grid.BuildIfUnclaimed(context.ShouldStop());
+  worker.join();
 }
 
 AlignReason ReasonOfStatus(const absl::Status& status) {
@@ -268,16 +296,14 @@ AlignResult Aligner::Align(const octomap::OcTree& scene, const octomap::OcTree& 
   const auto start = Clock::now();
   const PipelineContext context = MakeContext(params_, options);
   AlignResult timing;
-  absl::StatusOr<std::shared_ptr<const PreparedMap::Data>> prepared[2];
+  PreparedData prepared[2];
   {
     // Both maps at once when the budget has two threads; together they use the whole budget.
     context.Report("prepare", 0.0);
     StageTimer timer(timing, "prepare");
     const int threads = context.threads();
     if (threads >= 2) {
-      std::thread worker([&] { prepared[1] = PrepareData(model, params_, threads / 2, context); });
-      prepared[0] = PrepareData(scene, params_, threads - threads / 2, context);
-      worker.join();
+      PrepareBoth(params_, scene, model, threads, context, prepared);
     } else {
       prepared[0] = PrepareData(scene, params_, 1, context);
       if (prepared[0].ok()) prepared[1] = PrepareData(model, params_, 1, context);

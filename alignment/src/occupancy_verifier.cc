@@ -86,12 +86,23 @@ OccupancyGrid::OccupancyGrid(const octomap::OcTree& tree, double max_cells) {
   }
 }
 
-VerifyData MakeVerifyData(const octomap::OcTree& tree, const std::vector<Eigen::Vector3f>& occupied,
-                          const VerifyParams& params) {
+std::unique_ptr<OccupancyGrid> MakeVerifyGrid(const octomap::OcTree& tree,
+                                              const VerifyParams& params) {
+  return std::make_unique<OccupancyGrid>(tree, params.max_grid_cells);
+}
+
+VerifyData MakeVerifySample(const std::vector<Eigen::Vector3f>& occupied,
+                            const VerifyParams& params) {
   VerifyData data;
-  data.grid = std::make_unique<OccupancyGrid>(tree, params.max_grid_cells);
   data.sample = Subsample(occupied, static_cast<size_t>(std::max(1, params.max_points)));
   data.occupied_total = occupied.size();
+  return data;
+}
+
+VerifyData MakeVerifyData(const octomap::OcTree& tree, const std::vector<Eigen::Vector3f>& occupied,
+                          const VerifyParams& params) {
+  VerifyData data = MakeVerifySample(occupied, params);
+  data.grid = MakeVerifyGrid(tree, params);
   return data;
 }
 

@@ -75,6 +75,12 @@ struct VerifyData {
 };
 
 // `occupied`: the tree's occupied voxel centres, which every caller has already computed.
+// MakeVerifyData = MakeVerifySample + MakeVerifyGrid; the grid needs only the tree, so a caller
+// may build it on another thread.
+VerifyData MakeVerifySample(const std::vector<Eigen::Vector3f>& occupied,
+                            const VerifyParams& params);
+std::unique_ptr<OccupancyGrid> MakeVerifyGrid(const octomap::OcTree& tree,
+                                              const VerifyParams& params);
 VerifyData MakeVerifyData(const octomap::OcTree& tree, const std::vector<Eigen::Vector3f>& occupied,
                           const VerifyParams& params);
 

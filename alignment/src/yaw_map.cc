@@ -38,9 +38,20 @@ uint64_t YawMap::SizeBytes() const {
   return bytes;
 }
 
+void GridHandoff::BuildIfUnclaimed(bool stopped) {
+  if (claimed_.exchange(true)) return;
+  promise_.set_value(stopped ? nullptr : MakeVerifyGrid(tree_, params_));
+}
+
+std::unique_ptr<OccupancyGrid> GridHandoff::Take() {
+  if (!claimed_.exchange(true)) return MakeVerifyGrid(tree_, params_);
+  return future_.get();
+}
+
 absl::StatusOr<std::unique_ptr<YawMap>> PrepareYawMap(const octomap::OcTree& tree,
                                                       const YawSearchParams& params, int threads,
-                                                      const PipelineContext& context) {
+                                                      const PipelineContext& context,
+                                                      GridHandoff* grid) {
   auto map = std::make_unique<YawMap>();
   map->resolution = tree.getResolution();
   // A whole multiple of the map resolution: 8 cm voxels binned into 10 cm cells alias into an
@@ -50,7 +61,8 @@ absl::StatusOr<std::unique_ptr<YawMap>> PrepareYawMap(const octomap::OcTree& tre
       std::max(1.0, std::round(params.cloud.working_resolution / map->resolution));
   std::vector<Eigen::Vector3f> full = OccupiedVoxelCentres(tree);
   map->points = VoxelDownsample(full, map->working_resolution);
-  map->verify = MakeVerifyData(tree, full, params.verify);
+  map->verify = grid != nullptr ? MakeVerifySample(full, params.verify)
+                                : MakeVerifyData(tree, full, params.verify);
   full.clear();
   full.shrink_to_fit();
   if (absl::Status stop = context.StopStatus("prepare"); !stop.ok()) return stop;
@@ -69,6 +81,13 @@ absl::StatusOr<std::unique_ptr<YawMap>> PrepareYawMap(const octomap::OcTree& tre
   map->free_columns_level = free_columns.Columns();
   map->verify_level = Rotate(R, map->verify.sample);
   map->centroid = Centroid(map->points);
+  if (grid != nullptr) {
+    map->verify.grid = grid->Take();
+    if (map->verify.grid == nullptr) {
+      if (absl::Status stop = context.StopStatus("prepare"); !stop.ok()) return stop;
+      map->verify.grid = MakeVerifyGrid(tree, params.verify);
+    }
+  }
   return map;
 }
 

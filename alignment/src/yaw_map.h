@@ -1,13 +1,16 @@
 // Everything the default pipeline derives from one map, built once (Aligner::Prepare) and read
 // by every alignment of that map, in either role (scene or model). Private to the library.
 //
-// Thread safety: YawMap is immutable once built; PrepareYawMap may be called concurrently.
+// Thread safety: YawMap is immutable once built; PrepareYawMap may be called concurrently;
+// GridHandoff is made for one preparing thread and one other thread.
 #pragma once
 
 #include <octomap/OcTree.h>
 
 #include <Eigen/Core>
+#include <atomic>
 #include <cstdint>
+#include <future>
 #include <memory>
 #include <vector>
 
@@ -36,10 +39,31 @@ struct YawMap {
   uint64_t SizeBytes() const;
 };
 
+// The verification grid of one map, which either of two threads may build: the thread that
+// prepares the map, when it gets there, or another thread that is free earlier. The first to
+// claim it builds it, so neither waits for work the other could have done sooner.
+class GridHandoff {
+ public:
+  GridHandoff(const octomap::OcTree& tree, const VerifyParams& params)
+      : tree_(tree), params_(params), future_(promise_.get_future()) {}
+  // The other thread: builds the grid unless the preparing thread has claimed it already.
+  void BuildIfUnclaimed(bool stopped);
+  // The preparing thread: builds it now, or waits for the other thread's (null: it stopped).
+  std::unique_ptr<OccupancyGrid> Take();
+
+ private:
+  const octomap::OcTree& tree_;
+  const VerifyParams params_;
+  std::atomic<bool> claimed_{false};
+  std::promise<std::unique_ptr<OccupancyGrid>> promise_;
+  std::future<std::unique_ptr<OccupancyGrid>> future_;
+};
+
 // Stops with CANCELLED / DEADLINE_EXCEEDED when the context says so between steps.
 // `threads` is this preparation's share of the context's budget.
 absl::StatusOr<std::unique_ptr<YawMap>> PrepareYawMap(const octomap::OcTree& tree,
                                                       const YawSearchParams& params, int threads,
-                                                      const PipelineContext& context);
+                                                      const PipelineContext& context,
+                                                      GridHandoff* grid = nullptr);
 
 }  // namespace atlas::alignment

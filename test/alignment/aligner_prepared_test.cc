@@ -64,10 +64,25 @@ TEST(PreparedAlignTest, PreparedOnceAlignedTwiceGivesIdenticalResults) {
   EXPECT_EQ(first.T_scene_model, second.T_scene_model);
   EXPECT_EQ(first.information, second.information);
   EXPECT_EQ(first.scores, second.scores);
-  // The offline overload (which prepares both itself) gives the same pose.
+  // The offline overload prepares both maps itself, on two threads, the larger map's
+  // verification grid on the other map's thread: the same pose, from the same grids.
   const AlignResult offline = UnhurriedAligner().Align(*Pair().scene, *Pair().model);
   ASSERT_TRUE(offline.success) << offline.reason;
   EXPECT_TRUE(Transform(offline.T_scene_model).isApprox(Transform(first.T_scene_model), 1e-9));
+  for (const char* key : {"score", "agree_model_in_scene", "conflict_scene_in_model"}) {
+    EXPECT_EQ(offline.scores.at(key), first.scores.at(key)) << key;
+  }
+}
+
+// Cancelled before the preparation ends, the thread waiting for the larger map's grid is let go.
+TEST(PreparedAlignTest, CancelledOfflineAlignReturnsCancelled) {
+  CancelToken token;
+  token.Cancel();
+  AlignOptions options;
+  options.cancel = &token;
+  const AlignResult result = UnhurriedAligner().Align(*Pair().scene, *Pair().model, options);
+  EXPECT_FALSE(result.success);
+  EXPECT_EQ(result.reason_code, AlignReason::kCancelled) << result.reason;
 }
 
 TEST(PreparedAlignTest, InformationIsSymmetricPositiveSemiDefiniteOnASuccess) {
