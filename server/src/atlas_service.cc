@@ -342,6 +342,9 @@ grpc::Status AtlasServiceImpl::GetStatus(grpc::ServerContext* context,
   response->set_worker_threads(static_cast<uint32_t>(coordinator_.workers()));
   response->set_cache_bytes(coordinator_.cache().bytes());
   response->set_cache_capacity_bytes(coordinator_.cache().capacity_bytes());
+  response->set_prepared_cache_bytes(coordinator_.prepared().bytes());
+  response->set_threads_per_alignment(
+      static_cast<uint32_t>(coordinator_.params().jobs.threads_per_alignment));
   response->set_started_unix_ms(started_unix_ms_);
   FillNodeStatus(*status,
                  std::chrono::duration_cast<std::chrono::milliseconds>(

@@ -272,6 +272,9 @@ TEST_F(FlowTest, StatusAndHealth) {
     EXPECT_EQ(status.worker_threads(), 2u);
     EXPECT_GT(status.cache_bytes(), 0u);  // the upload's decoded tree is cached
     EXPECT_EQ(status.cache_capacity_bytes(), config_.cache_bytes);
+    EXPECT_GT(status.prepared_cache_bytes(), 0u);  // the job prepared the upload for alignment
+    EXPECT_EQ(status.threads_per_alignment(),
+              static_cast<uint32_t>(config_.align.threads_per_alignment));
     EXPECT_FALSE(status.version().empty());
   }
   // grpc.health.v1.Health/Check with an empty request (all services): SERVING is "08 01".
