@@ -39,10 +39,6 @@ Verification DefaultPair::Verify(const Eigen::Isometry3d& T_scene_model) const {
 
 void DefaultPair::RefineAndVerify(const Eigen::Isometry3d& T_ls_lm, Candidate* c) const {
   const IcpResult coarse = icp_.AlignCoarse(model_sampled_, T_ls_lm, ShouldStop());
-  if (coarse.stopped) {
-    c->icp = coarse;
-    return;  // evaluated stays false
-  }
   if (coarse.ok && SkipsFinestLevel(coarse, c)) return;
   c->icp = coarse.ok ? icp_.AlignFinest(model_sampled_, coarse, ShouldStop()) : coarse;
   if (c->icp.stopped) return;                        // evaluated stays false

@@ -139,8 +139,7 @@ IcpResult PointToPlaneIcp::RunLevel(const std::vector<Eigen::Vector3f>& source, 
 IcpResult PointToPlaneIcp::Align(const std::vector<Eigen::Vector3f>& source,
                                  const Eigen::Isometry3d& T_target_source_initial,
                                  const StopPredicate& should_stop) const {
-  const std::vector<Eigen::Vector3f> sampled =
-      Subsample(source, static_cast<size_t>(params_.max_points));
+  const std::vector<Eigen::Vector3f> sampled = SampleSource(source);
   const IcpResult coarse = AlignCoarse(sampled, T_target_source_initial, should_stop);
   if (!coarse.ok) return coarse;
   return AlignFinest(sampled, coarse, should_stop);
