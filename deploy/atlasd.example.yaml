@@ -49,6 +49,9 @@ shutdown_grace_seconds: 10
 # taken by the others once their leases run out. Unused with an SQLite file.
 job_lease_seconds: 30
 job_lease_renew_seconds: 5
+# A job that has waited queued this long on a busy node is taken by a node with an idle worker,
+# so all nodes work off one queue; 0: each node runs only the jobs of its own uploads.
+job_share_after_seconds: 2
 
 # How the worker pool aligns every upload.
 align:

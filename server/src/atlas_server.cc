@@ -63,6 +63,7 @@ Coordinator::Params CoordinatorParamsFrom(const ServerConfig& config, const std:
   params.node_id = node_id;
   params.job_lease_ms = LeaseMs(config);
   params.node.renew_seconds = config.job_lease_renew_seconds;
+  params.node.share_after_seconds = config.job_share_after_seconds;
   return params;
 }
 

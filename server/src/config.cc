@@ -101,6 +101,10 @@ const std::vector<KeySpec>& Keys() {
       {"job_lease_renew_seconds", "--job-lease-renew-seconds",
        "PostgreSQL nodes: seconds between lease renewals (below job_lease_seconds)",
        [](ServerConfig& c) -> FieldRef { return &c.job_lease_renew_seconds; }, 0.05, 86400},
+      {"job_share_after_seconds", "--job-share-after-seconds",
+       "PostgreSQL nodes: seconds a job waits queued on a busy node before an idle node takes it "
+       "(0 = never)",
+       [](ServerConfig& c) -> FieldRef { return &c.job_share_after_seconds; }, 0, 86400},
       {"cores", "--cores", "cores atlasd may use (0 = all of the machine's)",
        [](ServerConfig& c) -> FieldRef { return &c.cores; }, 0, 4096},
       {"align.method", "--align-method", "alignment method of the worker pool",

@@ -76,7 +76,7 @@ Coordinator::Coordinator(const Params& params, std::unique_ptr<storage::AtlasDb>
       prepared_(PreparedCache::Params{params.prepared_cache_bytes}),
       aligner_(std::move(aligner)),
       runner_(JobServices{db_, cache_, prepared_, view_, events_, aligner_, cancel_, logger_,
-                          params.jobs},
+                          params.jobs, params.node_id},
               stopping_),
       regions_(db_, cache_, view_,
                RegionService::Params{params.region_threads, true, params.region_limits}),

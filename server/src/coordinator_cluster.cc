@@ -31,6 +31,7 @@ absl::Status Coordinator::JoinCluster(const std::string& address) {
     Enqueue(job.job_id, /*reserved=*/false);
   };
   callbacks.changed = [this](const storage::JobRecord& job) { events_.Publish(job); };
+  callbacks.idle_workers = [this] { return pool_.threads() - pool_.in_flight(); };
   keeper_ = std::make_unique<NodeKeeper>(params_.node, std::move(*db), std::move(self),
                                          std::move(callbacks), logger_);
   if (absl::Status status = keeper_->Start(); !status.ok()) {

@@ -48,6 +48,11 @@ std::unique_ptr<JobContext> JobRunner::Begin(uint64_t job_id) {
     return nullptr;
   }
   if (job->state != storage::JobState::kQueued) return nullptr;
+  if (!services_.node_id.empty() && job->owner_node != services_.node_id) {
+    services_.logger->info("event=job_left job_id={} node_id={} reason=\"taken by node '{}'\"",
+                           job_id, services_.node_id, job->owner_node);
+    return nullptr;
+  }
   services_.logger->info("event=job_start job_id={} submap_id={} version={}", job_id,
                          job->submap_id, job->version);
   if (!ReportJob(services_, job_id, storage::JobState::kRunning, "prepare", "").ok()) {

@@ -65,6 +65,7 @@ absl::Status NodeKeeper::Leave() { return db_->LeaveCluster(); }
 
 void NodeKeeper::Loop() {
   Clock::time_point next_renewal = Clock::now();
+  Clock::time_point next_share = Clock::now();
   while (!stop_) {
     const Clock::time_point now = Clock::now();
     if (now >= next_renewal) {
@@ -72,10 +73,15 @@ void NodeKeeper::Loop() {
       next_renewal = now + Seconds(params_.renew_seconds);
       continue;
     }
-    const auto until_renewal =
-        std::chrono::duration_cast<std::chrono::milliseconds>(next_renewal - now).count();
-    PassOnChanges(static_cast<int>(
-        std::clamp<int64_t>(until_renewal, 1, std::max(1, params_.listen_wait_ms))));
+    if (params_.share_after_seconds > 0 && now >= next_share) {
+      ShareQueue();
+      next_share = now + Seconds(params_.share_check_seconds);
+    }
+    const Clock::time_point next = std::min(next_renewal, next_share);
+    const auto until_next =
+        std::chrono::duration_cast<std::chrono::milliseconds>(next - Clock::now()).count();
+    PassOnChanges(
+        static_cast<int>(std::clamp<int64_t>(until_next, 1, std::max(1, params_.listen_wait_ms))));
   }
 }
 
@@ -95,15 +101,28 @@ void NodeKeeper::Renew() {
   }
   std::lock_guard<std::mutex> lock(takeover_mutex_);
   if (takeovers_stopped_) return;
-  absl::StatusOr<std::vector<storage::JobRecord>> taken = db_->TakeExpiredJobs(params_.take_limit);
-  if (!taken.ok()) {
-    logger_->error("event=job_takeover_failed node_id={} error=\"{}\"", self_.node_id,
-                   std::string(taken.status().message()));
+  HandOver(db_->TakeExpiredJobs(params_.take_limit), "expired");
+}
+
+void NodeKeeper::ShareQueue() {
+  const int idle = callbacks_.idle_workers ? callbacks_.idle_workers() : 0;
+  if (idle <= 0) return;
+  std::lock_guard<std::mutex> lock(takeover_mutex_);
+  if (takeovers_stopped_) return;
+  const auto waited_ms = static_cast<int64_t>(params_.share_after_seconds * 1000.0);
+  HandOver(db_->TakeWaitingJobs(std::min(idle, params_.take_limit), waited_ms), "waiting");
+}
+
+void NodeKeeper::HandOver(const absl::StatusOr<std::vector<storage::JobRecord>>& jobs,
+                          const char* how) {
+  if (!jobs.ok()) {
+    logger_->error("event=job_takeover_failed node_id={} jobs={} error=\"{}\"", self_.node_id, how,
+                   std::string(jobs.status().message()));
     return;
   }
-  for (const storage::JobRecord& job : *taken) {
-    logger_->info("event=job_taken_over job_id={} submap_id={} node_id={}", job.job_id,
-                  job.submap_id, self_.node_id);
+  for (const storage::JobRecord& job : *jobs) {
+    logger_->info("event=job_taken_over job_id={} submap_id={} node_id={} jobs={}", job.job_id,
+                  job.submap_id, self_.node_id, how);
     callbacks_.taken(job);
   }
 }

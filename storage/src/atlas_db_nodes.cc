@@ -48,6 +48,11 @@ absl::StatusOr<std::vector<JobRecord>> internal::SqliteAtlasDb::TakeExpiredJobs(
   return SingleNodeError("take over expired jobs");
 }
 
+absl::StatusOr<std::vector<JobRecord>> internal::SqliteAtlasDb::TakeWaitingJobs(
+    int /*limit*/, int64_t /*waited_ms*/) {
+  return SingleNodeError("take over waiting jobs");
+}
+
 absl::Status internal::SqliteAtlasDb::LeaveCluster() {
   return SingleNodeError("leave the cluster");
 }

@@ -6,6 +6,7 @@
 // Thread safety: NOT thread-safe, like AtlasDb.
 #pragma once
 
+#include <functional>
 #include <memory>
 #include <utility>
 
@@ -56,6 +57,7 @@ class PgAtlasDb final : public AtlasDb {
   absl::StatusOr<std::vector<NodeRecord>> ListNodes() override;
   absl::StatusOr<uint32_t> RenewLeases(int64_t forget_after_ms) override;
   absl::StatusOr<std::vector<JobRecord>> TakeExpiredJobs(int limit) override;
+  absl::StatusOr<std::vector<JobRecord>> TakeWaitingJobs(int limit, int64_t waited_ms) override;
   absl::Status LeaveCluster() override;
   absl::StatusOr<std::vector<JobChange>> WaitJobChanges(int timeout_ms) override;
   absl::StatusOr<ChangeCounts> ReadChangeCounts() override;
@@ -67,6 +69,12 @@ class PgAtlasDb final : public AtlasDb {
   PgConnection& pg() const { return *connection_; }
   // FAILED_PRECONDITION unless this connection works for a node.
   absl::Status CheckNode(std::string_view what) const;
+  // Sets queued and leases to this node the jobs `candidates` selects (a SELECT of job ids whose
+  // rows it locks FOR UPDATE SKIP LOCKED), by job id. Bound: $1 this node, $2 now (Unix ms),
+  // $3 the queued state; `bind_more` binds $4 on.
+  absl::StatusOr<std::vector<JobRecord>> TakeJobs(std::string_view candidates,
+                                                  const std::function<void(PgArgs&)>& bind_more,
+                                                  std::string_view what);
 
   std::unique_ptr<PgConnection> connection_;
   const PgNode node_;

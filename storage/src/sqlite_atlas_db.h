@@ -54,6 +54,7 @@ class SqliteAtlasDb final : public AtlasDb {
   absl::StatusOr<std::vector<NodeRecord>> ListNodes() override;
   absl::StatusOr<uint32_t> RenewLeases(int64_t forget_after_ms) override;
   absl::StatusOr<std::vector<JobRecord>> TakeExpiredJobs(int limit) override;
+  absl::StatusOr<std::vector<JobRecord>> TakeWaitingJobs(int limit, int64_t waited_ms) override;
   absl::Status LeaveCluster() override;
   absl::StatusOr<std::vector<JobChange>> WaitJobChanges(int timeout_ms) override;
   absl::StatusOr<ChangeCounts> ReadChangeCounts() override;

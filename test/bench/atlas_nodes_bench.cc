@@ -1,8 +1,9 @@
 // Benchmark (not a test) of several atlasd nodes on one atlas: the six tiles of the end-to-end
 // scenario (fr_078_tidyup, 5 cm, 3 x 2 tiles sharing half with their neighbours, poses unknown)
 // uploaded back to back, spread round-robin over N in-process atlasd nodes (real gRPC on
-// 127.0.0.1, one worker and one alignment thread each) on one fresh atlas, SQLite (one node
-// only) or PostgreSQL (the benchmark's own throw-away server, test/pg).
+// 127.0.0.1, one worker and one alignment thread each) or all sent to the first (the others
+// then take the jobs waiting in its queue), on one fresh atlas, SQLite (one node only) or
+// PostgreSQL (the benchmark's own throw-away server, test/pg).
 //
 // Counters:
 //   aligned_uploads_per_s  uploads whose full search validated at least one edge, divided by
@@ -57,6 +58,7 @@ std::pair<int, int> SearchCounts(const std::string& reason) {
 void BM_AlignedUploads(benchmark::State& state) {
   const Backend backend = state.range(0) != 0 ? Backend::kPostgres : Backend::kSqlite;
   const auto node_count = static_cast<size_t>(state.range(1));
+  const bool spread = state.range(2) != 0;
   const auto scenario = TidyupScenario::Load(ATLAS_TEST_DATA_DIR, kPoseSeed);
   if (scenario == nullptr) std::abort();
   const std::vector<SubmapCut> tiles = scenario->Six();
@@ -79,7 +81,7 @@ void BM_AlignedUploads(benchmark::State& state) {
     const auto start = Clock::now();
     for (size_t i = 0; i < tiles.size(); ++i) {
       const auto sent = Clock::now();
-      auto job = sessions[i % node_count]->Upload(TidyupScenario::RobotOf(i), tiles[i],
+      auto job = sessions[spread ? i % node_count : 0]->Upload(TidyupScenario::RobotOf(i), tiles[i],
                                                   atlas::integration::UnknownPoseHint());
       if (!job.ok()) AbortBenchmark("upload " + tiles[i].id, job.status());
       ack_ms.push_back(1000.0 * Seconds(Clock::now() - sent));
@@ -106,13 +108,14 @@ void BM_AlignedUploads(benchmark::State& state) {
     std::filesystem::remove_all(dir, ignored);
   }
 }
-// {0 = SQLite, 1 = PostgreSQL} x nodes.
+// {0 = SQLite, 1 = PostgreSQL} x nodes x {0 = every upload to the first node, 1 = round-robin}.
 BENCHMARK(BM_AlignedUploads)
-    ->ArgNames({"postgres", "nodes"})
-    ->Args({0, 1})
-    ->Args({1, 1})
-    ->Args({1, 2})
-    ->Args({1, 3})
+    ->ArgNames({"postgres", "nodes", "spread"})
+    ->Args({0, 1, 1})
+    ->Args({1, 1, 1})
+    ->Args({1, 2, 1})
+    ->Args({1, 3, 1})
+    ->Args({1, 3, 0})
     ->Iterations(1)
     ->Unit(benchmark::kSecond)
     ->UseRealTime();

@@ -56,7 +56,8 @@ if(TARGET atlas_client)
   add_dependencies(test_atlasd_postgres atlasd)
 
   # Several atlasd nodes on one PostgreSQL atlas: the same atlas as one node, a killed node's
-  # job finished by another, a restarted node joining again.
+  # job finished by another, an idle node taking a busy one's queued jobs, a restarted node
+  # joining again.
   atlas_add_test(test_atlasd_nodes
     SOURCES atlasd_nodes_test.cc
     LIBS atlas_e2e_support atlas_test_backend
@@ -65,7 +66,7 @@ if(TARGET atlas_client)
   target_compile_definitions(test_atlasd_nodes PRIVATE ATLASD_PATH="$<TARGET_FILE:atlasd>")
   add_dependencies(test_atlasd_nodes atlasd)
 
-  # Robots that never met, aligned by the server (the first scenario on PostgreSQL too): minutes
+  # Robots that never met, aligned by the server (each scenario on PostgreSQL too): minutes
   # of alignment, labelled "long".
   atlas_add_test(test_e2e_alignment
     SOURCES atlas_e2e_test.cc

@@ -4,8 +4,8 @@
 // with its pose unknown. The server must align them into one component whose poses agree with
 // the truth and whose merged region agrees with the original map; a robot's new version and its
 // odometry-posed next submap must take the refinement path; a submap of another building must
-// stay on its own; and uploads at once must end where the same uploads one by one end. The first
-// of these runs on PostgreSQL too.
+// stay on its own; and uploads at once must end where the same uploads one by one end. Each runs
+// on SQLite and on PostgreSQL.
 #include <gtest/gtest.h>
 #include <signal.h>
 
@@ -77,8 +77,10 @@ class AtlasE2eTest : public ::testing::Test {
     return *session;
   }
 
-  // The first scenario, shared by the SQLite and the PostgreSQL test (defined below).
+  // The scenarios, each run on SQLite and on PostgreSQL (defined below).
   void UnknownPosesJoinThenRefinementKeepsThem();
+  void SubmapOfAnotherBuildingStaysUnlinked();
+  void ConcurrentUploadsEndLikeOneByOne();
 
   double TranslationTolerance() const { return kTranslationToleranceVoxels * resolution_; }
 
@@ -228,17 +230,7 @@ TEST_F(AtlasE2eTest, UnknownPosesJoinOneComponentThenRefinementKeepsThem) {
   UnknownPosesJoinThenRefinementKeepsThem();
 }
 
-// The same atlas built by an atlasd on PostgreSQL (the test binary's own server, test/pg).
-class AtlasE2ePostgresTest : public AtlasE2eTest {
- protected:
-  AtlasE2ePostgresTest() { backend_ = Backend::kPostgres; }
-};
-
-TEST_F(AtlasE2ePostgresTest, UnknownPosesJoinOneComponentThenRefinementKeepsThem) {
-  UnknownPosesJoinThenRefinementKeepsThem();
-}
-
-TEST_F(AtlasE2eTest, SubmapOfAnotherBuildingStaysUnlinked) {
+void AtlasE2eTest::SubmapOfAnotherBuildingStaysUnlinked() {
   const std::vector<SubmapCut> tiles = scenario_->Tiles(2, 1, kPoseSeed + 2);
   auto other_map = bench::ReadOctreeFile(std::string(ATLAS_TEST_DATA_DIR) + "/fr_079.bt");
   ASSERT_TRUE(other_map.ok()) << other_map.status();
@@ -273,7 +265,7 @@ TEST_F(AtlasE2eTest, SubmapOfAnotherBuildingStaysUnlinked) {
   ExpectPlacedLikeTruth(*placed, Pointers(tiles), tiles.front());
 }
 
-TEST_F(AtlasE2eTest, ConcurrentUploadsEndLikeOneByOne) {
+void AtlasE2eTest::ConcurrentUploadsEndLikeOneByOne() {
   const std::vector<SubmapCut> tiles = scenario_->Tiles(2, 2, kPoseSeed + 4);
   AtlasSession& one_by_one = Start("one_by_one");
   for (size_t i = 0; i < tiles.size(); ++i) {
@@ -326,6 +318,30 @@ TEST_F(AtlasE2eTest, ConcurrentUploadsEndLikeOneByOne) {
     EXPECT_LE(apart.rotation_deg, kRotationToleranceDeg) << cut.id;
     EXPECT_LE(apart.translation_m, TranslationTolerance()) << cut.id;
   }
+}
+
+TEST_F(AtlasE2eTest, SubmapOfAnotherBuildingStaysUnlinked) {
+  SubmapOfAnotherBuildingStaysUnlinked();
+}
+
+TEST_F(AtlasE2eTest, ConcurrentUploadsEndLikeOneByOne) { ConcurrentUploadsEndLikeOneByOne(); }
+
+// The same atlas built by an atlasd on PostgreSQL (the test binary's own server, test/pg).
+class AtlasE2ePostgresTest : public AtlasE2eTest {
+ protected:
+  AtlasE2ePostgresTest() { backend_ = Backend::kPostgres; }
+};
+
+TEST_F(AtlasE2ePostgresTest, UnknownPosesJoinOneComponentThenRefinementKeepsThem) {
+  UnknownPosesJoinThenRefinementKeepsThem();
+}
+
+TEST_F(AtlasE2ePostgresTest, SubmapOfAnotherBuildingStaysUnlinked) {
+  SubmapOfAnotherBuildingStaysUnlinked();
+}
+
+TEST_F(AtlasE2ePostgresTest, ConcurrentUploadsEndLikeOneByOne) {
+  ConcurrentUploadsEndLikeOneByOne();
 }
 
 }  // namespace

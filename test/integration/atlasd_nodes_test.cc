@@ -3,6 +3,8 @@
 //   - three nodes, robots uploading to different nodes, end with the same components and edges
 //     as one node given the same uploads; a watcher on one node sees the jobs of all three, and
 //     every node answers with the same graph and GetStatus lists the three nodes alive;
+//   - robots uploading to one busy node keep an idle node busy too: it takes the jobs waiting
+//     in the busy node's queue;
 //   - a node SIGKILLed in the middle of an alignment job loses the job's lease, another node
 //     takes the job over after the lease ran out and finishes it, no edge is written twice,
 //     every acknowledged upload is stored byte-identical, and the killed node started again
@@ -11,6 +13,7 @@
 #include <signal.h>
 
 #include <algorithm>
+#include <iostream>
 #include <set>
 #include <sstream>
 #include <thread>
@@ -83,11 +86,14 @@ class AtlasdNodesPostgresTest : public ::testing::Test {
     return url.ok() ? *url : std::string();
   }
 
-  // Starts a node on `url` with short leases (2 s, renewed every 0.5 s); its index in nodes_.
-  size_t StartNode(const std::string& url, const std::string& name) {
+  // Starts a node of one worker on `url` with short leases (2 s, renewed every 0.5 s) and
+  // `more_flags`; its index in nodes_.
+  size_t StartNode(const std::string& url, const std::string& name,
+                   const std::vector<std::string>& more_flags = {}) {
     Node node;
-    node.process = SpawnAtlasd(ATLASD_PATH, NodeFlags(Backend::kPostgres, url, 1),
-                               dir_ + "/" + name, kStartWait);
+    std::vector<std::string> flags = NodeFlags(Backend::kPostgres, url, 1);
+    flags.insert(flags.end(), more_flags.begin(), more_flags.end());
+    node.process = SpawnAtlasd(ATLASD_PATH, flags, dir_ + "/" + name, kStartWait);
     EXPECT_FALSE(node.process.address.empty()) << ReadWholeFile(node.process.stderr_path);
     if (!node.process.address.empty()) {
       node.session = std::make_unique<AtlasSession>(node.process.address);
@@ -167,7 +173,7 @@ TEST_F(AtlasdNodesPostgresTest, ThreeNodesBuildTheAtlasOneNodeBuilds) {
   for (size_t node : {a, b, c}) EXPECT_EQ(Fingerprint(node), expected) << "node " << node;
   ExpectStoredByteIdentical(url);
 
-  // The jobs ran where they were uploaded; status shows the three nodes alive.
+  // Every node ran jobs; status shows the three nodes alive.
   auto jobs = session(c).client().ListJobs(false);
   ASSERT_TRUE(jobs.ok()) << jobs.status();
   std::set<std::string> runners;
@@ -181,6 +187,36 @@ TEST_F(AtlasdNodesPostgresTest, ThreeNodesBuildTheAtlasOneNodeBuilds) {
     EXPECT_EQ(runners.count(node.node_id()), 1u) << node.node_id();
   }
   EXPECT_EQ(runners.count(status->node_id()), 1u);
+}
+
+TEST_F(AtlasdNodesPostgresTest, AnIdleNodeRunsJobsQueuedOnABusyOne) {
+  const std::string url = NewDatabase();
+  // Jobs waiting 0.2 s are shared: full searches queued on one worker wait longer than that.
+  const std::vector<std::string> share = {"--job-share-after-seconds", "0.2"};
+  const size_t busy = StartNode(url, "busy", share), idle = StartNode(url, "idle", share);
+  for (size_t node : {busy, idle}) ASSERT_NE(nodes_[node].session, nullptr);
+  // Every upload, of unknown pose, goes to the busy node at once.
+  std::vector<uint64_t> jobs;
+  for (size_t tile = 0; tile < tiles_.size(); ++tile) {
+    auto job = session(busy).Upload(TidyupScenario::RobotOf(tile), tiles_[tile], UnknownPoseHint());
+    ASSERT_TRUE(job.ok()) << tiles_[tile].id << ": " << job.status();
+    jobs.push_back(*job);
+  }
+  ExpectDone(session(idle), jobs);
+
+  auto status = session(idle).client().GetStatus();
+  ASSERT_TRUE(status.ok()) << status.status();
+  auto listed = session(busy).client().ListJobs(false);
+  ASSERT_TRUE(listed.ok()) << listed.status();
+  int run_by_idle = 0;
+  for (const v1::Job& job : *listed) {
+    if (job.owner_node() == status->node_id()) ++run_by_idle;
+  }
+  std::cout << "[ shared   ] " << run_by_idle << " of " << listed->size()
+            << " jobs ran on the idle node\n";
+  EXPECT_GE(run_by_idle, 1);
+  EXPECT_LT(run_by_idle, static_cast<int>(listed->size()));  // the first ran where it was queued
+  ExpectStoredByteIdentical(url);
 }
 
 TEST_F(AtlasdNodesPostgresTest, AJobOfAKilledNodeFinishesOnAnotherNodeOnce) {

@@ -69,6 +69,9 @@ struct ServerConfig {
   // nodes once their leases run out. Unused on SQLite.
   double job_lease_seconds = 30.0;       // s
   double job_lease_renew_seconds = 5.0;  // s, below job_lease_seconds
+  // A job queued this long on a busy node is taken by a node with an idle worker; 0: each node
+  // runs only the jobs of its own uploads (and those of dead nodes).
+  double job_share_after_seconds = 2.0;  // s
   int cores = 0;  // cores atlasd may use (workers x align.threads_per_alignment); 0 = all
   AlignConfig align;
   PoseGraphParams graph;  // the `graph:` section: pose-graph optimisation and suspect edges

@@ -42,6 +42,9 @@ struct JobServices {
   const alignment::CancelToken& cancel;  // set when the server stops
   std::shared_ptr<spdlog::logger> logger;
   JobLimits limits;
+  // One node of several on a PostgreSQL atlas: its id; a job another node took meanwhile is
+  // left to that node. Empty: the only atlasd.
+  std::string node_id;
 };
 
 // Writes the job's state to storage and publishes the stored record to watchers. Logs and

@@ -4,6 +4,8 @@
 //     period;
 //   - takes over the jobs whose leases ran out (their node died or stalled) and hands them to
 //     the coordinator to run;
+//   - while the node has idle workers, takes jobs that wait queued on busy nodes, so that all
+//     nodes work off one queue;
 //   - passes on every job change another node commits (LISTEN/NOTIFY), so that this node's
 //     watchers see the jobs of every node: one listener for all watchers, no thread per watcher.
 // (Graph changes of other nodes are seen by the AtlasView's change counts, on every read.)
@@ -47,10 +49,15 @@ class NodeKeeper {
     double forget_after_seconds = 3600.0;
     int take_limit = 16;       // jobs taken over per renewal, at most
     int listen_wait_ms = 200;  // longest wait for job changes, ms (bounds how late Stop ends)
+    // A job queued this long on a busy node is taken by this node when it has idle workers;
+    // 0: never. Long enough that a node about to start its own job keeps it.
+    double share_after_seconds = 2.0;
+    double share_check_seconds = 0.5;  // between looks for such jobs while idle, s
   };
   struct Callbacks {
     std::function<void(const storage::JobRecord&)> taken;    // a job taken over: run it
     std::function<void(const storage::JobRecord&)> changed;  // another node changed a job
+    std::function<int()> idle_workers;  // how many more jobs the node could start now
   };
 
   // `db`: opened with the node's id (AtlasDb::Params::node_id). `self`: host, pid, address.
@@ -72,6 +79,9 @@ class NodeKeeper {
  private:
   void Loop();
   void Renew();
+  void ShareQueue();
+  // Hands `jobs` to the coordinator unless takeovers stopped; `how` names them in the log.
+  void HandOver(const absl::StatusOr<std::vector<storage::JobRecord>>& jobs, const char* how);
   void PassOnChanges(int wait_ms);
 
   const Params params_;

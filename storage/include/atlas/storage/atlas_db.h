@@ -254,6 +254,11 @@ class AtlasDb {
   // stalled) or that no node holds, oldest first: claimed with SELECT ... FOR UPDATE SKIP
   // LOCKED, so two nodes never take the same job; each is set queued and leased to this node.
   virtual absl::StatusOr<std::vector<JobRecord>> TakeExpiredJobs(int limit) = 0;
+  // Takes at most `limit` jobs that another node holds and that have waited queued (not
+  // running) for at least `waited_ms`, oldest first, claimed as above: a node with idle workers
+  // shares the queue of a busy one. Each stays queued, leased to this node; the node it came
+  // from no longer holds it, so it cannot start it.
+  virtual absl::StatusOr<std::vector<JobRecord>> TakeWaitingJobs(int limit, int64_t waited_ms) = 0;
   // A clean stop: this node's unfinished jobs are set queued with no holder, so other nodes
   // take them at once, and its node row is removed.
   virtual absl::Status LeaveCluster() = 0;
