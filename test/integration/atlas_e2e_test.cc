@@ -31,10 +31,6 @@ using alignment::Box;
 using alignment::Transform;
 using bench::SubmapCut;
 
-constexpr auto kStartWait = std::chrono::seconds(30);
-// Bound on one job: a full search against the whole (small) atlas takes seconds here; the bound
-// only keeps a broken server from hanging the suite.
-constexpr auto kJobWait = std::chrono::minutes(10);
 constexpr double kRotationToleranceDeg = 1.0;
 // Poses optimised over every edge, cycles included: measured worst 0.72 deg, 1.7 voxels (the
 // spanning tree alone placed a tile three edges from the anchor 2.5 voxels off).

@@ -36,8 +36,6 @@ using alignment::Box;
 using alignment::Transform;
 
 constexpr auto kWait = std::chrono::seconds(30);
-// Jobs align against stored submaps (tens of seconds each on a loaded machine).
-constexpr auto kJobWait = std::chrono::seconds(600);
 
 v1::Matrix4 MatrixProto(const Eigen::Matrix4d& m) {
   v1::Matrix4 out;

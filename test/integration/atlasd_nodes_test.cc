@@ -30,8 +30,6 @@ namespace {
 
 using bench::SubmapCut;
 
-constexpr auto kStartWait = std::chrono::seconds(30);
-constexpr auto kJobWait = std::chrono::minutes(10);  // bounds a broken server only
 constexpr uint64_t kPoseSeed = 20261215;
 constexpr int kMaxPolls = 3000;  // 10 ms each: bounds the waits for a stage or a status
 

@@ -21,8 +21,6 @@ namespace {
 
 using bench::SubmapCut;
 
-constexpr auto kStartWait = std::chrono::seconds(30);
-constexpr auto kJobWait = std::chrono::minutes(10);  // bounds a broken server only
 constexpr uint64_t kPoseSeed = 20261215;
 constexpr size_t kTiles = 3;
 

@@ -11,6 +11,11 @@
 
 namespace atlas::integration {
 
+// Bounds on the waits of the tests that run a real atlasd: for it to start listening, and for
+// one job to end. They only keep a broken server from hanging the suite.
+inline constexpr std::chrono::seconds kStartWait{30};
+inline constexpr std::chrono::minutes kJobWait{10};
+
 struct AtlasdProcess {
   pid_t pid = -1;
   std::string address;  // HOST:PORT from the port file, empty if it never appeared
