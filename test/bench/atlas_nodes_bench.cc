@@ -81,8 +81,8 @@ void BM_AlignedUploads(benchmark::State& state) {
     const auto start = Clock::now();
     for (size_t i = 0; i < tiles.size(); ++i) {
       const auto sent = Clock::now();
-      auto job = sessions[spread ? i % node_count : 0]->Upload(TidyupScenario::RobotOf(i), tiles[i],
-                                                  atlas::integration::UnknownPoseHint());
+      auto job = sessions[spread ? i % node_count : 0]->Upload(
+          TidyupScenario::RobotOf(i), tiles[i], atlas::integration::UnknownPoseHint());
       if (!job.ok()) AbortBenchmark("upload " + tiles[i].id, job.status());
       ack_ms.push_back(1000.0 * Seconds(Clock::now() - sent));
       jobs.push_back(*job);
