@@ -52,7 +52,9 @@ TEST(PointHashTest, CandidatesHoldEveryPointWithinTheRadius) {
     std::vector<char> seen(points.size(), 0);
     hash.ForEachCandidate(q, [&](uint32_t k) { seen[k] = 1; });
     for (size_t i = 0; i < points.size(); ++i) {
-      if ((points[i] - q).norm() <= 0.25f) ASSERT_TRUE(seen[i]) << i;
+      if ((points[i] - q).norm() <= 0.25f) {
+        ASSERT_TRUE(seen[i]) << i;
+      }
     }
   }
 }

@@ -18,6 +18,12 @@ bool Ended(const v1::Job& job) {
   return job.state() == v1::JOB_STATE_DONE || job.state() == v1::JOB_STATE_FAILED;
 }
 
+client::AtlasClientParams ClientParams(const std::string& address) {
+  client::AtlasClientParams params;
+  params.target = address;
+  return params;
+}
+
 }  // namespace
 
 v1::PoseHint UnknownPoseHint() {
@@ -106,7 +112,7 @@ std::optional<SteadyTime> JobLog::EndedAt(uint64_t job_id) const {
 
 AtlasSession::AtlasSession(const std::string& address)
     : channel_(grpc::CreateChannel(address, grpc::InsecureChannelCredentials())),
-      client_(channel_, client::AtlasClientParams{address}),
+      client_(channel_, ClientParams(address)),
       jobs_(std::make_unique<JobLog>(channel_)) {}
 
 absl::StatusOr<uint64_t> AtlasSession::Upload(const std::string& robot_id,

@@ -34,7 +34,7 @@ class JobRunnerTest : public ::testing::Test {
     logger_ =
         std::make_shared<spdlog::logger>("test", std::make_shared<spdlog::sinks::null_sink_mt>());
     runner_ = std::make_unique<JobRunner>(
-        JobServices{*db_, trees_, prepared_, view_, events_, *aligner_, cancel_, logger_, {}},
+        JobServices{*db_, trees_, prepared_, view_, events_, *aligner_, cancel_, logger_, {}, ""},
         stopping_);
   }
   void TearDown() override {
