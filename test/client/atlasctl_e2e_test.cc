@@ -62,7 +62,9 @@ TEST_F(AtlasctlTest, WalkThrough) {
 
   const ProcessResult wait = Ctl({"jobs", "--wait", "--json", "--timeout", "600"}, 700);
   ASSERT_EQ(wait.exit_code, 0) << wait.err;
-  for (const auto& job : nlohmann::json::parse(wait.out).at("jobs")) {
+  // Parsed into a local first: a range-for over a member of a temporary reads freed memory.
+  const nlohmann::json waited = nlohmann::json::parse(wait.out);
+  for (const auto& job : waited.at("jobs")) {
     EXPECT_NE(job.at("state"), "queued");
     EXPECT_NE(job.at("state"), "running");
   }
