@@ -64,8 +64,10 @@ void NodeKeeper::Stop() {
 absl::Status NodeKeeper::Leave() { return db_->LeaveCluster(); }
 
 void NodeKeeper::Loop() {
+  const bool sharing = params_.share_after_seconds > 0;
   Clock::time_point next_renewal = Clock::now();
-  Clock::time_point next_share = Clock::now();
+  // Never due when sharing is off, so the listen waits stay long.
+  Clock::time_point next_share = sharing ? Clock::now() : Clock::time_point::max();
   while (!stop_) {
     const Clock::time_point now = Clock::now();
     if (now >= next_renewal) {
@@ -73,7 +75,7 @@ void NodeKeeper::Loop() {
       next_renewal = now + Seconds(params_.renew_seconds);
       continue;
     }
-    if (params_.share_after_seconds > 0 && now >= next_share) {
+    if (now >= next_share) {
       ShareQueue();
       next_share = now + Seconds(params_.share_check_seconds);
     }
