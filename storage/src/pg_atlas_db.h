@@ -6,7 +6,6 @@
 // Thread safety: NOT thread-safe, like AtlasDb.
 #pragma once
 
-#include <functional>
 #include <memory>
 #include <utility>
 
@@ -71,10 +70,9 @@ class PgAtlasDb final : public AtlasDb {
   absl::Status CheckNode(std::string_view what) const;
   // Sets queued and leases to this node the jobs `candidates` selects (a SELECT of job ids whose
   // rows it locks FOR UPDATE SKIP LOCKED), by job id. Bound: $1 this node, $2 now (Unix ms),
-  // $3 the queued state; `bind_more` binds $4 on.
-  absl::StatusOr<std::vector<JobRecord>> TakeJobs(std::string_view candidates,
-                                                  const std::function<void(PgArgs&)>& bind_more,
-                                                  std::string_view what);
+  // $3 the lease expiry, $4 the queued state, $5 `extra`, $6 `limit`.
+  absl::StatusOr<std::vector<JobRecord>> TakeJobs(std::string_view candidates, int64_t extra,
+                                                  int limit, std::string_view what);
 
   std::unique_ptr<PgConnection> connection_;
   const PgNode node_;

@@ -96,16 +96,21 @@ absl::StatusOr<uint32_t> PgAtlasDb::RenewLeases(int64_t forget_after_ms) {
   return static_cast<uint32_t>(renewed.Changes());
 }
 
-absl::StatusOr<std::vector<JobRecord>> PgAtlasDb::TakeJobs(
-    std::string_view candidates, const std::function<void(PgArgs&)>& bind_more,
-    std::string_view what) {
+absl::StatusOr<std::vector<JobRecord>> PgAtlasDb::TakeJobs(std::string_view candidates,
+                                                           int64_t extra, int limit,
+                                                           std::string_view what) {
   const int64_t now_ms = NowUnixMs();
   PgArgs args;
-  args.Text(node_.id).Int(now_ms).Int(static_cast<int>(JobState::kQueued));
-  bind_more(args);
+  args.Text(node_.id)
+      .Int(now_ms)
+      .Int(now_ms + node_.lease_ms)
+      .Int(static_cast<int>(JobState::kQueued))
+      .Int(extra)
+      .Int(limit);
   const std::string sql =
-      Cat("UPDATE jobs SET owner_node = $1, lease_expiry_ms = $2::bigint + ", node_.lease_ms,
-          ", state = $3::integer, updated_ms = $2::bigint WHERE job_id IN (", candidates,
+      Cat("UPDATE jobs SET owner_node = $1, lease_expiry_ms = $3::bigint, state = $4::integer, "
+          "updated_ms = $2::bigint WHERE job_id IN (",
+          candidates,
           ") RETURNING job_id, submap_id, version, state, stage, reason, created_ms, "
           "updated_ms, kind, owner_node, lease_expiry_ms");
   ATLAS_STORAGE_ASSIGN_OR_RETURN(
@@ -123,20 +128,19 @@ absl::StatusOr<std::vector<JobRecord>> PgAtlasDb::TakeJobs(
 absl::StatusOr<std::vector<JobRecord>> PgAtlasDb::TakeExpiredJobs(int limit) {
   ATLAS_STORAGE_RETURN_IF_ERROR(CheckNode("take over expired jobs"));
   return TakeJobs(
-      "SELECT job_id FROM jobs WHERE state IN ($3::integer, $4::integer) "
-      "AND lease_expiry_ms < $2::bigint ORDER BY job_id LIMIT $5 FOR UPDATE SKIP LOCKED",
-      [&](PgArgs& args) { args.Int(static_cast<int>(JobState::kRunning)).Int(limit); },
-      "take over expired jobs");
+      "SELECT job_id FROM jobs WHERE state IN ($4::integer, $5::integer) "
+      "AND lease_expiry_ms < $2::bigint ORDER BY job_id LIMIT $6 FOR UPDATE SKIP LOCKED",
+      static_cast<int>(JobState::kRunning), limit, "take over expired jobs");
 }
 
 absl::StatusOr<std::vector<JobRecord>> PgAtlasDb::TakeWaitingJobs(int limit, int64_t waited_ms) {
   ATLAS_STORAGE_RETURN_IF_ERROR(CheckNode("take over waiting jobs"));
   // Only jobs a node holds: released and expired ones are TakeExpiredJobs' to take.
   return TakeJobs(
-      "SELECT job_id FROM jobs WHERE state = $3::integer AND owner_node <> $1 "
+      "SELECT job_id FROM jobs WHERE state = $4::integer AND owner_node <> $1 "
       "AND owner_node <> '' AND lease_expiry_ms >= $2::bigint "
-      "AND updated_ms <= $2::bigint - $4::bigint ORDER BY job_id LIMIT $5 FOR UPDATE SKIP LOCKED",
-      [&](PgArgs& args) { args.Int(waited_ms).Int(limit); }, "take over waiting jobs");
+      "AND updated_ms <= $2::bigint - $5::bigint ORDER BY job_id LIMIT $6 FOR UPDATE SKIP LOCKED",
+      waited_ms, limit, "take over waiting jobs");
 }
 
 absl::Status PgAtlasDb::LeaveCluster() {
