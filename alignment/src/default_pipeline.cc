@@ -8,6 +8,7 @@
 
 #include "default_stages.h"
 #include "height_search.h"
+#include "terrain_search.h"
 #include "yaw_search.h"
 
 namespace atlas::alignment {
@@ -30,19 +31,17 @@ SearchWindow WindowOf(const DefaultPair& pair, const PosePrior& prior) {
   return window;
 }
 
-StageOutcome SearchYaw(const DefaultPair& pair, const PosePrior* prior,
+StageOutcome SearchYaw(const DefaultPair& pair, const SearchWindow* window,
                        std::vector<YawHypothesis>* peaks, AlignResult* result) {
   const PipelineContext& context = pair.context();
   context.Report("yaw_search", 0.2);
   YawSearchStats stats;
   {
     StageTimer timer(*result, "yaw_search");
-    const CorrelationParams& search = pair.params().search;
-    std::optional<SearchWindow> window;
-    if (prior != nullptr) window = WindowOf(pair, *prior);
-    *peaks = YawSearcher(search).Search(
-        Leveled(pair.scene()), Leveled(pair.model()), context.threads(),
-        [&context] { return !context.ShouldStop(); }, &stats, nullptr, window ? &*window : nullptr);
+    *peaks = YawSearcher(pair.params().search)
+                 .Search(
+                     Leveled(pair.scene()), Leveled(pair.model()), context.threads(),
+                     [&context] { return !context.ShouldStop(); }, &stats, nullptr, window);
   }
   result->scores["yaw_steps"] = stats.yaw_steps;
   result->scores["search_cell"] = stats.cell;
@@ -51,7 +50,7 @@ StageOutcome SearchYaw(const DefaultPair& pair, const PosePrior* prior,
   if (stats.stopped_early && peaks->empty()) return context.StopRefusal("yaw_search");
   if (peaks->empty()) {
     return Refusal{AlignReason::kNoHypothesis,
-                   prior != nullptr
+                   window != nullptr
                        ? "yaw search found no hypothesis inside the prior's window"
                        : "yaw search found no hypothesis (no wall structure in one of the maps)"};
   }
@@ -59,9 +58,39 @@ StageOutcome SearchYaw(const DefaultPair& pair, const PosePrior* prior,
   return std::nullopt;
 }
 
+// The terrain search's hypotheses that are not among `known` already.
+std::vector<YawHypothesis> SearchTerrain(const DefaultPair& pair, const SearchWindow* window,
+                                         const std::vector<YawHypothesis>& known,
+                                         AlignResult* result) {
+  const PipelineContext& context = pair.context();
+  context.Report("terrain_search", 0.7);
+  TerrainSearchStats stats;
+  std::vector<YawHypothesis> terrain;
+  {
+    StageTimer timer(*result, "terrain_search");
+    terrain = TerrainSearcher(pair.params().terrain)
+                  .Search(
+                      pair.scene().ground_level, pair.model().ground_level, context.threads(),
+                      [&context] { return !context.ShouldStop(); }, &stats, nullptr, window);
+  }
+  result->scores["terrain_signal"] = std::min(stats.scene_signal, stats.model_signal);
+  result->scores["terrain_yaw_steps"] = stats.yaw_steps;
+  const PeakParams same = TerrainPeaks(pair.params().terrain);
+  std::vector<YawHypothesis> added;
+  for (const YawHypothesis& h : terrain) {
+    const bool seen = std::any_of(known.begin(), known.end(), [&](const YawHypothesis& o) {
+      return SameHypothesis(o, h, same);
+    });
+    if (!seen) added.push_back(h);
+  }
+  result->scores["terrain_hypotheses"] = static_cast<double>(added.size());
+  return added;
+}
+
 // Each yaw peak becomes one candidate per height peak.
 StageOutcome SearchHeights(const DefaultPair& pair, const std::vector<YawHypothesis>& peaks,
-                           std::vector<Candidate>* candidates, AlignResult* result) {
+                           int first_rank, std::vector<Candidate>* candidates,
+                           AlignResult* result) {
   pair.context().Report("height", 0.5);
   {
     StageTimer timer(*result, "height");
@@ -74,7 +103,7 @@ StageOutcome SearchHeights(const DefaultPair& pair, const std::vector<YawHypothe
                                                 peaks[i].yaw, peaks[i].translation)) {
         Candidate c;
         c.peak = peaks[i];
-        c.rank = static_cast<int>(i);
+        c.rank = first_rank + static_cast<int>(i);
         c.dz = h.dz;
         candidates->push_back(std::move(c));
       }
@@ -94,14 +123,15 @@ bool InsidePrior(const DefaultPair& pair, const PosePrior& prior, const Eigen::I
          pair.CentroidDistance(T, prior.T_scene_model) <= prior.max_translation;
 }
 
-// ICP and verification per candidate, in parallel over candidates within the thread budget.
-void EvaluateCandidates(const DefaultPair& pair, const PosePrior* prior,
+// ICP and verification per candidate from `first` on, in parallel over candidates within the
+// thread budget.
+void EvaluateCandidates(const DefaultPair& pair, const PosePrior* prior, size_t first,
                         std::vector<Candidate>* candidates, AlignResult* result) {
   pair.context().Report("icp", 0.6);
   StageTimer timer(*result, "icp_verify");
   const int64_t n = static_cast<int64_t>(candidates->size());
 #pragma omp parallel for num_threads(pair.context().threads()) schedule(dynamic, 1)
-  for (int64_t i = 0; i < n; ++i) {
+  for (int64_t i = static_cast<int64_t>(first); i < n; ++i) {
     if (pair.context().ShouldStop()) continue;
     Candidate& c = (*candidates)[i];
     Eigen::Isometry3d initial = Eigen::Isometry3d::Identity();
@@ -175,16 +205,48 @@ StageOutcome Decide(const DefaultPair& pair, const std::vector<Candidate>& candi
   return Refusal{AlignReason::kAmbiguous, why.str()};
 }
 
+// Heights, ICP and verification for `peaks` (ranked from first_rank on) added to the candidates,
+// then the decision over all of them.
+StageOutcome EvaluateHypotheses(const DefaultPair& pair, const PosePrior* prior,
+                                const std::vector<YawHypothesis>& peaks, int first_rank,
+                                std::vector<Candidate>* candidates, const Candidate** best,
+                                AlignResult* result) {
+  const size_t first = candidates->size();
+  if (StageOutcome r = SearchHeights(pair, peaks, first_rank, candidates, result)) return r;
+  EvaluateCandidates(pair, prior, first, candidates, result);
+  return Decide(pair, *candidates, best, result);
+}
+
+// Refusals that the ground's shape may overturn: the wall images gave nothing, or nothing that
+// verification could tell apart.
+bool TerrainMayHelp(const StageOutcome& outcome) {
+  return outcome &&
+         (outcome->code == AlignReason::kNoHypothesis || outcome->code == AlignReason::kNoOverlap ||
+          outcome->code == AlignReason::kAmbiguous);
+}
+
+// Walls first; the terrain search runs only when they do not decide, so the pairs that walls
+// align pay nothing for it.
 StageOutcome RunStages(const DefaultPair& pair, const PosePrior* prior, AlignResult* result) {
   if (StageOutcome r = CheckPointCounts(pair.scene(), pair.model(), result)) return r;
   if (StageOutcome r = pair.context().StopRefusal("prepare")) return r;
+  std::optional<SearchWindow> window;
+  if (prior != nullptr) window = WindowOf(pair, *prior);
+  const SearchWindow* within = window ? &*window : nullptr;
   std::vector<YawHypothesis> peaks;
-  if (StageOutcome r = SearchYaw(pair, prior, &peaks, result)) return r;
+  StageOutcome outcome = SearchYaw(pair, within, &peaks, result);
+  if (outcome && !TerrainMayHelp(outcome)) return outcome;
   std::vector<Candidate> candidates;
-  if (StageOutcome r = SearchHeights(pair, peaks, &candidates, result)) return r;
-  EvaluateCandidates(pair, prior, &candidates, result);
   const Candidate* best = nullptr;
-  if (StageOutcome r = Decide(pair, candidates, &best, result)) return r;
+  if (!outcome) outcome = EvaluateHypotheses(pair, prior, peaks, 0, &candidates, &best, result);
+  if (TerrainMayHelp(outcome) && !pair.context().ShouldStop()) {
+    const std::vector<YawHypothesis> more = SearchTerrain(pair, within, peaks, result);
+    if (!more.empty()) {
+      outcome = EvaluateHypotheses(pair, prior, more, static_cast<int>(peaks.size()), &candidates,
+                                   &best, result);
+    }
+  }
+  if (outcome) return outcome;
   return AcceptPose(pair, *best, result);
 }
 

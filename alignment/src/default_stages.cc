@@ -3,6 +3,7 @@
 #include <Eigen/Eigenvalues>
 #include <algorithm>
 #include <cmath>
+#include <optional>
 #include <sstream>
 
 #include "atlas/alignment/frames.h"
@@ -148,37 +149,26 @@ std::string NotConstrainedMessage(const DefaultPair& pair, const Eigen::Vector3d
   return out.str();
 }
 
-// Occupancy agreement cannot tell a slide along a wall from the truth when nothing in the
-// overlap faces that direction, so the surfaces ICP matched must constrain every translation
-// direction. Eigenvalues ascending; the information is in the scene's leveled frame.
-StageOutcome CheckConstraintRatio(const DefaultPair& pair,
-                                  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d>& eig,
-                                  AlignResult* result) {
+// The smallest over the largest eigenvalue of the translational information (ascending).
+double ConstraintRatio(const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d>& eig) {
   const double largest = eig.eigenvalues()(2);
-  const double ratio = largest > 0 ? std::max(0.0, eig.eigenvalues()(0)) / largest : 0.0;
-  result->scores["constraint_ratio"] = ratio;
-  const double min_ratio = pair.params().verify.min_constraint_ratio;
-  if (ratio >= min_ratio) return std::nullopt;
-  std::ostringstream why;
-  why.precision(2);
-  why << "translational constraint ratio " << ratio << " < " << min_ratio
-      << " (the overlap may slide along its surfaces)";
-  return Refusal{AlignReason::kUnconstrained,
-                 NotConstrainedMessage(pair, eig.eigenvectors().col(0), why.str())};
+  return largest > 0 ? std::max(0.0, eig.eigenvalues()(0)) / largest : 0.0;
 }
 
-// The accepted pose must be a sharp occupancy optimum along every principal direction of the
-// information (both signs), or a neighbouring pose explains the data as well and the merge
-// could be off by a slide.
-StageOutcome CheckShiftedPoses(const DefaultPair& pair, const FinalPose& pose,
-                               const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d>& eig,
-                               AlignResult* result) {
+// How much of the occupancy score the pose loses, at least, when shifted by +-shift_cells along
+// each principal direction of the information; nothing when the check is off.
+struct ShiftDrop {
+  double drop = 1.0;
+  int axis = 0;
+};
+std::optional<ShiftDrop> WeakestShiftDrop(
+    const DefaultPair& pair, const FinalPose& pose,
+    const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d>& eig) {
   const VerifyParams& p = pair.params().verify;
   const double score = pose.verification.score;
   if (p.shift_cells <= 0 || score <= 0) return std::nullopt;
   const double step = p.shift_cells * pair.scene().working_resolution;
-  double weakest_drop = 1.0;
-  int weakest_axis = 0;
+  ShiftDrop weakest;
   for (int axis = 0; axis < 3; ++axis) {
     double best_shifted = -1e9;
     for (double sign : {-1.0, 1.0}) {
@@ -188,20 +178,49 @@ StageOutcome CheckShiftedPoses(const DefaultPair& pair, const FinalPose& pose,
       best_shifted = std::max(best_shifted, v.score);
     }
     const double drop = 1.0 - best_shifted / score;
-    if (drop < weakest_drop) {
-      weakest_drop = drop;
-      weakest_axis = axis;
-    }
+    if (drop < weakest.drop) weakest = {drop, axis};
   }
-  result->scores["shift_score_drop"] = weakest_drop;
-  if (weakest_drop >= p.min_shift_drop) return std::nullopt;
+  return weakest;
+}
+
+// Occupancy agreement cannot tell a slide along a wall from the truth when nothing in the
+// overlap faces that direction, so the surfaces ICP matched must constrain every translation
+// direction, or the occupancy must fall off clearly around the pose. The information is in the
+// scene's leveled frame.
+StageOutcome CheckConstraintRatio(const DefaultPair& pair,
+                                  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d>& eig,
+                                  const std::optional<ShiftDrop>& shifted, AlignResult* result) {
+  const double ratio = ConstraintRatio(eig);
+  result->scores["constraint_ratio"] = ratio;
+  const VerifyParams& p = pair.params().verify;
+  if (ratio >= p.min_constraint_ratio) return std::nullopt;
+  if (shifted && shifted->drop >= p.weak_constraint_shift_drop) return std::nullopt;
   std::ostringstream why;
   why.precision(2);
-  why << "the pose shifted " << step << " m along it loses only " << weakest_drop * 100
+  why << "translational constraint ratio " << ratio << " < " << p.min_constraint_ratio
+      << " (the overlap may slide along its surfaces)";
+  return Refusal{AlignReason::kUnconstrained,
+                 NotConstrainedMessage(pair, eig.eigenvectors().col(0), why.str())};
+}
+
+// The accepted pose must be a sharp occupancy optimum along every principal direction of the
+// information (both signs), or a neighbouring pose explains the data as well and the merge
+// could be off by a slide.
+StageOutcome CheckShiftedPoses(const DefaultPair& pair,
+                               const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d>& eig,
+                               const std::optional<ShiftDrop>& shifted, AlignResult* result) {
+  if (!shifted) return std::nullopt;
+  const VerifyParams& p = pair.params().verify;
+  result->scores["shift_score_drop"] = shifted->drop;
+  if (shifted->drop >= p.min_shift_drop) return std::nullopt;
+  std::ostringstream why;
+  why.precision(2);
+  why << "the pose shifted " << p.shift_cells * pair.scene().working_resolution
+      << " m along it loses only " << shifted->drop * 100
       << "% of the occupancy score (a loss of at least " << p.min_shift_drop * 100
       << "% is required)";
   return Refusal{AlignReason::kUnconstrained,
-                 NotConstrainedMessage(pair, eig.eigenvectors().col(weakest_axis), why.str())};
+                 NotConstrainedMessage(pair, eig.eigenvectors().col(shifted->axis), why.str())};
 }
 
 }  // namespace
@@ -218,8 +237,9 @@ StageOutcome AcceptPose(const DefaultPair& pair, const Candidate& best, AlignRes
   result->overlap = pose.verification.overlap_scene;
   result->information = PoseInformation(pair, pose);
   const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig(pose.translation_information);
-  if (StageOutcome refusal = CheckConstraintRatio(pair, eig, result)) return refusal;
-  return CheckShiftedPoses(pair, pose, eig, result);
+  const std::optional<ShiftDrop> shifted = WeakestShiftDrop(pair, pose, eig);
+  if (StageOutcome refusal = CheckConstraintRatio(pair, eig, shifted, result)) return refusal;
+  return CheckShiftedPoses(pair, eig, shifted, result);
 }
 
 }  // namespace atlas::alignment

@@ -16,6 +16,7 @@ ParamTable VerifyParamTable(VerifyParams& v) {
       {"verify.min_constraint_ratio", &v.min_constraint_ratio, 0.0, 1.0},
       {"verify.shift_cells", &v.shift_cells, 0.0, 100.0},
       {"verify.min_shift_drop", &v.min_shift_drop, -1.0, 1.0},
+      {"verify.weak_constraint_shift_drop", &v.weak_constraint_shift_drop, 0.0, 2.0},
   };
 }
 

@@ -4,6 +4,7 @@
 #include <cmath>
 
 #include "map_cloud.h"
+#include "terrain_search.h"
 #include "yaw_search.h"
 
 namespace atlas::alignment {
@@ -31,7 +32,7 @@ Eigen::Vector3d Centroid(const std::vector<Eigen::Vector3f>& points) {
 uint64_t YawMap::SizeBytes() const {
   uint64_t bytes = sizeof(YawMap);
   for (const auto* v : {&points, &normals, &verify.sample, &points_level, &normals_level,
-                        &free_columns_level, &verify_level}) {
+                        &free_columns_level, &ground_level, &verify_level}) {
     bytes += VectorBytes(*v);
   }
   if (verify.grid) bytes += sizeof(OccupancyGrid) + verify.grid->size();
@@ -75,6 +76,7 @@ absl::StatusOr<std::unique_ptr<YawMap>> PrepareYawMap(const octomap::OcTree& tre
   const Eigen::Matrix3f R = map->leveling.R_level_map.cast<float>();
   map->points_level = Rotate(R, map->points);
   map->normals_level = Rotate(R, map->normals);
+  map->ground_level = GroundColumns(map->points_level, map->normals_level, params.terrain);
   FreeColumnBuilder free_columns(map->free_sample_cell);
   ForEachFreeSample(tree, map->free_sample_cell,
                     [&](const Eigen::Vector3f& p) { free_columns.Add(R * p); });

@@ -32,6 +32,7 @@ struct YawMap {
   // Leveled copies (frame "level": map rotated by leveling.R_level_map).
   std::vector<Eigen::Vector3f> points_level, normals_level, verify_level;
   std::vector<Eigen::Vector3f> free_columns_level;     // FreeColumns of the leveled free samples
+  std::vector<Eigen::Vector3f> ground_level;           // GroundColumns of the leveled points
   double free_sample_cell = 0.0;                       // metres
   Eigen::Vector3d centroid = Eigen::Vector3d::Zero();  // of points, map frame
 

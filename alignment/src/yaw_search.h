@@ -21,6 +21,7 @@
 
 #include "atlas/alignment/yaw_search_params.h"
 #include "column_sums.h"
+#include "correlation_engine.h"
 
 namespace atlas::alignment {
 
@@ -51,22 +52,6 @@ class FreeColumnBuilder {
 // All of `samples` through one FreeColumnBuilder.
 std::vector<Eigen::Vector3f> FreeColumns(const std::vector<Eigen::Vector3f>& samples,
                                          double sample_cell);
-
-// p_scene_xy = Rz(yaw) * p_model_xy + translation (leveled frames; z comes later).
-struct YawHypothesis {
-  double yaw = 0.0;                                       // radians
-  Eigen::Vector2d translation = Eigen::Vector2d::Zero();  // metres
-  double score = 0.0;                                     // correlation score (relative only)
-};
-
-// Restricts the search around a prior (leveled frames): only yaws within max_yaw of `yaw`, and
-// only shifts that put the model's xy centre within max_distance of centre_xy.
-struct SearchWindow {
-  double yaw = 0.0;                                     // radians
-  double max_yaw = M_PI;                                // radians
-  Eigen::Vector2d centre_xy = Eigen::Vector2d::Zero();  // metres, scene leveled frame
-  double max_distance = 1e30;                           // metres
-};
 
 struct YawSearchStats {
   int yaw_steps = 0;                 // yaws correlated, both passes (all, or those in the window)

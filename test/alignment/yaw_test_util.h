@@ -1,6 +1,6 @@
 // Real fixtures for the default pipeline's tests: Freiburg building 079 (geb079.bt, 8 cm;
-// fr_079.bt, 5 cm), cropped and moved by known transforms, as octrees (with the library's
-// octree ops) or as clouds (for single stages).
+// fr_079.bt, 5 cm) and the Freiburg campus (fr_campus.bt, 20 cm, outdoor), cropped and moved by
+// known transforms, as octrees (with the library's octree ops) or as clouds (for single stages).
 #pragma once
 
 #include <octomap/OcTree.h>
@@ -28,6 +28,11 @@ inline const octomap::OcTree& Geb079() {
 
 inline const octomap::OcTree& Fr079() {
   static const std::unique_ptr<octomap::OcTree> tree = LoadTree("fr_079.bt");
+  return *tree;
+}
+
+inline const octomap::OcTree& FrCampus() {
+  static const std::unique_ptr<octomap::OcTree> tree = LoadTree("fr_campus.bt");
   return *tree;
 }
 
@@ -82,5 +87,16 @@ inline Box GebSceneBox() {
 inline Box GebModelBox() {
   return Box::FromCorners(Eigen::Vector3d(6, -7.6, -0.5), Eigen::Vector3d(22, 7.5, 3.0));
 }
+
+// fr_campus boxes east of the buildings, where the overlap (x in [140, 170] m) is mostly open
+// ground and trees: the wall images do not find this pair, the ground's shape does.
+inline Box CampusEastSceneBox() {
+  return Box::FromCorners(Eigen::Vector3d(100, -100, -10), Eigen::Vector3d(170, -30, 40));
+}
+inline Box CampusEastModelBox() {
+  return Box::FromCorners(Eigen::Vector3d(140, -100, -10), Eigen::Vector3d(223, -30, 40));
+}
+// p_model = T p_map for the model crop: a quarter turn and a shift.
+inline Transform CampusEastModelFromMap() { return MakePose(270, 0, 0, Eigen::Vector3d(0, 20, 0)); }
 
 }  // namespace atlas::alignment::testing

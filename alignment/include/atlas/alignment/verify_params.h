@@ -28,6 +28,10 @@ struct VerifyParams {
   double shift_cells = 2.0;     // working cells; 0 disables the check
   double min_shift_drop = 0.0;  // unitless share of the score; at 0 only a shifted pose that
                                 // scores better than the accepted one (no optimum) rejects it
+  // A pose below min_constraint_ratio is still accepted when each shifted pose loses at least
+  // this share of the score: occupancy pins it where the matched surfaces' normals do not (an
+  // overlap of gently sloping ground). Above 1 never (the ratio alone decides).
+  double weak_constraint_shift_drop = 0.04;  // unitless share of the score
 };
 
 // The "verify.*" keys of `params` (without the pipeline prefix).

@@ -50,6 +50,24 @@ struct CorrelationParams {
                                      // which the coarse pass is skipped
 };
 
+// The terrain search: a second source of yaw + x-y hypotheses from the ground's slopes, for maps
+// whose overlap holds little wall (outdoors). Its hypotheses join the wall search's.
+struct TerrainParams {
+  bool enabled = true;
+  double column_cell = 0.3;              // metres; ground columns kept per map
+  double horizontal_normal_min_z = 0.8;  // |n_z| at least: a ground point (unitless)
+  double layer = 0.3;                    // metres above a column's lowest ground point kept
+  double cell = 0.6;                     // metres; image cell (coarser for large maps)
+  int max_grid_side = 512;               // cells
+  double max_slope = 0.3;                // slopes capped at this (rise over run, unitless)
+  double yaw_step_deg = 2.0;             // degrees
+  double min_signal = 4.0;               // m^2 of slope energy either ground must carry
+  int peaks_per_yaw = 2;                 // local maxima kept per yaw step
+  int top_k = 8;                         // hypotheses added to the wall search's
+  double nms_radius = 2.0;               // metres; peaks closer than this (and nms_yaw) are one
+  double nms_yaw_deg = 5.0;              // degrees
+};
+
 // Height offset per yaw + x-y hypothesis: a vote histogram over z_scene - z_model in shared
 // columns, where horizontal surfaces count fully and everything else by other_weight.
 struct HeightParams {
@@ -93,6 +111,7 @@ struct YawSearchParams {
   YawCloudParams cloud;      // keys "cloud.*"
   LevelingParams level;      // keys "level.*"
   CorrelationParams search;  // keys "search.*"
+  TerrainParams terrain;     // keys "terrain.*"
   HeightParams height;       // keys "height.*"
   IcpParams icp;             // keys "icp.*"
   VerifyParams verify;       // keys "verify.*"
