@@ -217,12 +217,26 @@ StageOutcome EvaluateHypotheses(const DefaultPair& pair, const PosePrior* prior,
   return Decide(pair, *candidates, best, result);
 }
 
-// Refusals that the ground's shape may overturn: the wall images gave nothing, or nothing that
-// verification could tell apart.
+// Refusals that the ground's shape may overturn: the wall images gave nothing, nothing that
+// verification could tell apart, or only a pose that is not pinned (wrong, as a rule, when the
+// true overlap is open ground).
 bool TerrainMayHelp(const StageOutcome& outcome) {
   return outcome &&
          (outcome->code == AlignReason::kNoHypothesis || outcome->code == AlignReason::kNoOverlap ||
-          outcome->code == AlignReason::kAmbiguous);
+          outcome->code == AlignReason::kAmbiguous || outcome->code == AlignReason::kUnconstrained);
+}
+
+// Heights, ICP, verification, the decision and the acceptance checks, over all candidates with
+// `peaks` added.
+StageOutcome EvaluateAndAccept(const DefaultPair& pair, const PosePrior* prior,
+                               const std::vector<YawHypothesis>& peaks, int first_rank,
+                               std::vector<Candidate>* candidates, AlignResult* result) {
+  const Candidate* best = nullptr;
+  if (StageOutcome r =
+          EvaluateHypotheses(pair, prior, peaks, first_rank, candidates, &best, result)) {
+    return r;
+  }
+  return AcceptPose(pair, *best, result);
 }
 
 // Walls first; the terrain search runs only when they do not decide, so the pairs that walls
@@ -237,17 +251,11 @@ StageOutcome RunStages(const DefaultPair& pair, const PosePrior* prior, AlignRes
   StageOutcome outcome = SearchYaw(pair, within, &peaks, result);
   if (outcome && !TerrainMayHelp(outcome)) return outcome;
   std::vector<Candidate> candidates;
-  const Candidate* best = nullptr;
-  if (!outcome) outcome = EvaluateHypotheses(pair, prior, peaks, 0, &candidates, &best, result);
-  if (TerrainMayHelp(outcome) && !pair.context().ShouldStop()) {
-    const std::vector<YawHypothesis> more = SearchTerrain(pair, within, peaks, result);
-    if (!more.empty()) {
-      outcome = EvaluateHypotheses(pair, prior, more, static_cast<int>(peaks.size()), &candidates,
-                                   &best, result);
-    }
-  }
-  if (outcome) return outcome;
-  return AcceptPose(pair, *best, result);
+  if (!outcome) outcome = EvaluateAndAccept(pair, prior, peaks, 0, &candidates, result);
+  if (!TerrainMayHelp(outcome) || pair.context().ShouldStop()) return outcome;
+  const std::vector<YawHypothesis> more = SearchTerrain(pair, within, peaks, result);
+  if (more.empty()) return outcome;
+  return EvaluateAndAccept(pair, prior, more, static_cast<int>(peaks.size()), &candidates, result);
 }
 
 }  // namespace

@@ -6,8 +6,9 @@
 #include <limits>
 #include <memory>
 #include <optional>
-#include <unordered_map>
+#include <utility>
 
+#include "key_index.h"
 #include "map_cloud.h"
 
 namespace atlas::alignment {
@@ -86,27 +87,28 @@ std::vector<Eigen::Vector3f> GroundColumns(const std::vector<Eigen::Vector3f>& p
                                            const TerrainParams& params) {
   const double inv_cell = 1.0 / params.column_cell;
   const float min_z = static_cast<float>(params.horizontal_normal_min_z);
-  auto ground_point = [&](size_t i) {
-    return normals[i].squaredNorm() > 0.5f && std::abs(normals[i].z()) >= min_z;
-  };
-  std::unordered_map<uint64_t, GroundCell> cells;
+  // Ground points and their column index, in one pass.
+  KeyIndex columns;
+  std::vector<std::pair<uint32_t, uint32_t>> ground;  // column, point
   for (size_t i = 0; i < points.size(); ++i) {
-    if (!ground_point(i)) continue;
-    GroundCell& c = cells[ColumnKey(points[i], inv_cell)];
-    c.lowest = std::min(c.lowest, points[i].z());
+    if (normals[i].squaredNorm() < 0.5f || std::abs(normals[i].z()) < min_z) continue;
+    ground.emplace_back(columns.Insert(ColumnKey(points[i], inv_cell)), static_cast<uint32_t>(i));
+  }
+  std::vector<GroundCell> cells(columns.size());
+  for (const auto& [column, i] : ground) {
+    cells[column].lowest = std::min(cells[column].lowest, points[i].z());
   }
   const float layer = static_cast<float>(params.layer);
-  for (size_t i = 0; i < points.size(); ++i) {
-    if (!ground_point(i)) continue;
-    GroundCell& c = cells[ColumnKey(points[i], inv_cell)];
+  for (const auto& [column, i] : ground) {
+    GroundCell& c = cells[column];
     if (points[i].z() > c.lowest + layer) continue;
     c.sum += points[i].cast<double>();
     ++c.count;
   }
   std::vector<Eigen::Vector3f> out;
   out.reserve(cells.size());
-  for (const auto& [key, c] : cells) out.push_back((c.sum / c.count).cast<float>());
-  // The same columns whatever order the table holds them in.
+  for (const GroundCell& c : cells) out.push_back((c.sum / c.count).cast<float>());
+  // The same columns whatever order the points came in.
   std::sort(out.begin(), out.end(), [](const Eigen::Vector3f& a, const Eigen::Vector3f& b) {
     return a.x() != b.x() ? a.x() < b.x() : a.y() < b.y();
   });
