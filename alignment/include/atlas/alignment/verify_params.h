@@ -15,10 +15,8 @@ struct VerifyParams {
   double conflict_weight = 3.0;        // score = agree share - weight * conflict share
   double margin = 0.25;                // second distinct passing hypothesis must score below
                                        // (1 - margin) x best
-  // Two hypotheses that put the model centroid farther apart than this are distinct: closer ones
-  // are the same overlap, one reached less well by ICP (outdoors, from a hypothesis metres off,
-  // the runner-up may end 1-1.5 m from the best).
-  double distinct_translation = 2.0;   // metres
+  double distinct_translation = 1.0;   // metres; hypotheses that put the model centroid
+                                       // farther apart are distinct
   double distinct_rotation_deg = 5.0;  // degrees
   double max_grid_cells = 80e6;        // cells of the dense verification grid (coarsened above)
   // Pinned-pose check on the accepted pose: eigenvalues of the translational block of the final
