@@ -4,7 +4,6 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
-#include <memory>
 #include <optional>
 #include <utility>
 
@@ -134,12 +133,13 @@ std::vector<YawHypothesis> TerrainSearcher::Search(const std::vector<Eigen::Vect
   RenderSlopes(scene_ground, *frame, p.max_slope, Eigen::Matrix2f::Identity(),
                Eigen::Vector2f::Zero(), frame->s_origin, &a, &b);
   stats->scene_signal = Energy(a, b, frame->cell);
-  auto model = std::make_shared<const std::vector<Eigen::Vector3f>>(model_ground);
-  const SearchFrame f = *frame;
+  // The correlation lives only inside this call, so the renderer may refer to its arguments.
+  const SearchFrame& f = *frame;
   const double max_slope = p.max_slope;
-  auto render = [model, f, max_slope](const Eigen::Matrix2f& R, const Eigen::Vector2f& shift,
-                                      const Eigen::Vector2f& origin, Raster* gx, Raster* gy) {
-    RenderSlopes(*model, f, max_slope, R, shift, origin, gx, gy);
+  auto render = [&model_ground, &f, max_slope](
+                    const Eigen::Matrix2f& R, const Eigen::Vector2f& shift,
+                    const Eigen::Vector2f& origin, Raster* gx, Raster* gy) {
+    RenderSlopes(model_ground, f, max_slope, R, shift, origin, gx, gy);
   };
   {
     Raster mx = frame->Blank(), my = frame->Blank();
