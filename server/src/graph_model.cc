@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <numeric>
 #include <queue>
+#include <sstream>
 
 #include "atlas/server/edge_quality.h"
 
@@ -147,8 +148,37 @@ void TakeSuspects(GraphModel& model, const storage::PoseSet& pose_set) {
   }
 }
 
-// A component takes the set's poses when the set holds exactly its members, at their versions,
-// in the frame of the same anchor.
+// FNV-1a: a fingerprint that stays the same across builds and restarts.
+int64_t Fingerprint(const std::string& text) {
+  uint64_t hash = 14695981039346656037ull;
+  for (const unsigned char c : text) hash = (hash ^ c) * 1099511628211ull;
+  return static_cast<int64_t>(hash);
+}
+
+// Each component's inputs in one pass over the nodes and one over the edges.
+void DescribeInputs(GraphModel& model) {
+  std::map<std::string, std::ostringstream> texts;
+  for (const GraphModel::ComponentInfo& component : model.components) {
+    std::ostringstream& text = texts[component.component_id];
+    text << component.anchor_submap_id << '|';
+    for (const std::string& id : component.submap_ids) {
+      text << id << '@' << model.FindNode(id)->submap.version << ',';
+    }
+  }
+  for (const storage::EdgeRecord& edge : model.edges) {
+    const GraphModel::Node* from = model.FindNode(edge.from_submap_id);
+    if (!storage::IsUsable(edge.status) || from == nullptr) continue;
+    texts[from->component_id] << '|' << edge.edge_id << ':' << static_cast<int>(edge.status) << ':'
+                              << edge.pinned;
+  }
+  for (GraphModel::ComponentInfo& component : model.components) {
+    component.inputs = texts[component.component_id].str();
+    component.inputs_fingerprint = Fingerprint(component.inputs);
+  }
+}
+
+// A component takes the set's poses when the set was computed from exactly its inputs: the same
+// members at their versions, the same anchor and the same usable edges.
 void TakeOptimisedPoses(GraphModel& model, const storage::PoseSet& pose_set) {
   std::map<std::string, std::vector<const storage::OptimisedPose*>> by_component;
   for (const storage::OptimisedPose& pose : pose_set.poses) {
@@ -161,7 +191,8 @@ void TakeOptimisedPoses(GraphModel& model, const storage::PoseSet& pose_set) {
         std::all_of(set->second.begin(), set->second.end(), [&](const storage::OptimisedPose* p) {
           const GraphModel::Node* node = model.FindNode(p->submap_id);
           return node != nullptr && node->component_id == component.component_id &&
-                 node->submap.version == p->submap_version;
+                 node->submap.version == p->submap_version &&
+                 p->inputs_hash == component.inputs_fingerprint;
         });
     if (!same_members) continue;
     for (const storage::OptimisedPose* pose : set->second) {
@@ -170,7 +201,6 @@ void TakeOptimisedPoses(GraphModel& model, const storage::PoseSet& pose_set) {
       node.pose_optimised = true;
     }
     component.poses_optimised = true;
-    component.optimised_inputs_hash = set->second.front()->inputs_hash;
   }
 }
 
@@ -236,6 +266,7 @@ GraphModel BuildGraphModel(std::vector<storage::SubmapRecord> submaps,
   for (const size_t anchor : GroupComponents(model, sets, anchor_pins)) {
     PlaceFromAnchor(model, adjacency, anchor);
   }
+  DescribeInputs(model);
   TakeOptimisedPoses(model, pose_set);
   return model;
 }

@@ -161,7 +161,8 @@ ComponentPoses Collect(const ComponentProblem& problem, const GraphModel& model,
   ComponentPoses out;
   for (size_t i = 0; i < problem.members.size(); ++i) {
     out.poses.push_back({problem.members[i], model.FindNode(problem.members[i])->submap.version,
-                         component.component_id, problem.poses[i].matrix()});
+                         component.component_id, problem.poses[i].matrix(),
+                         component.inputs_fingerprint});
   }
   for (const ComponentEdge& edge : problem.edges) {
     if (edge.active) {

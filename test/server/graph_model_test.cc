@@ -183,6 +183,34 @@ TEST(GraphModelTest, RejectedAndSupersededEdgesAreIgnored) {
   EXPECT_FALSE(graph.IsTreeEdge(2));
 }
 
+// The poses of a set made before a refinement replaced the robot's edge would place b where the
+// refinement says it is not: the component falls back to its spanning tree until a new set.
+TEST(GraphModelTest, AStoredPoseSetOnlyAppliesToTheInputsItWasMadeFrom) {
+  const storage::EdgeRecord hint = Edge("a", "b", Pose(0, 5, 0, 0));
+  const GraphModel before = BuildGraphModel({Submap("a"), Submap("b")}, {hint});
+  storage::PoseSet set;
+  set.pose_version = 1;
+  const Eigen::Isometry3d T_a_b_optimised = Pose(0, 5.1, 0, 0);
+  for (const auto& [id, pose] :
+       {std::pair{"a", Eigen::Isometry3d::Identity()}, std::pair{"b", T_a_b_optimised}}) {
+    set.poses.push_back({id, 1, "a", pose.matrix(), before.components.front().inputs_fingerprint});
+  }
+  const GraphModel same = BuildGraphModel({Submap("a"), Submap("b")}, {hint}, {}, set);
+  ASSERT_TRUE(same.components.front().poses_optimised);
+  EXPECT_TRUE(same.FindNode("b")->T_component_submap.isApprox(T_a_b_optimised, 1e-12));
+
+  storage::EdgeRecord superseded = hint;
+  superseded.status = EdgeStatus::kSuperseded;
+  const Eigen::Isometry3d T_a_b_refined = Pose(0.02, 4.8, 0, 0);
+  const GraphModel after = BuildGraphModel(
+      {Submap("a"), Submap("b")}, {superseded, Aligned("a", "b", T_a_b_refined, 0.5)}, {}, set);
+  ASSERT_EQ(after.components.size(), 1u);
+  EXPECT_FALSE(after.components.front().poses_optimised);
+  EXPECT_NE(after.components.front().inputs_fingerprint,
+            before.components.front().inputs_fingerprint);
+  EXPECT_TRUE(after.FindNode("b")->T_component_submap.isApprox(T_a_b_refined, 1e-12));
+}
+
 TEST(GraphModelTest, APinnedAnchorGivesTheComponentItsFrame) {
   const Eigen::Isometry3d T_a_b = Pose(0.5, 1, 2, 0);
   const Eigen::Isometry3d T_b_c = Pose(0.1, 0, 3, 0);

@@ -13,11 +13,12 @@
 // T_c_from = T_c_to * T_from_to^-1. Edges off the tree (cycle closures) stay in `edges`.
 //
 // The pose-graph optimisation (pose_graph_optimizer.h) refines these poses with every edge and
-// stores them as a versioned PoseSet. A component whose members (ids and versions) and anchor
-// are exactly those of the newest set takes the set's poses, so each component's poses come
-// from one source: the optimised set, or the spanning tree until the optimisation has caught up
-// with a change of members. Edges the set marks suspect (pose_graph_optimizer.h) are left out of
-// components and the spanning tree, unless an admin pinned them since.
+// stores them as a versioned PoseSet. A component whose inputs (anchor, members at their
+// versions, usable edges) are exactly those the newest set was computed from takes the set's
+// poses, so each component's poses come from one source: the optimised set, or the spanning tree
+// until the optimisation has caught up with a change, such as an edge refined, rejected or added.
+// Edges the set marks suspect (pose_graph_optimizer.h) are left out of components and the
+// spanning tree, unless an admin pinned them since.
 //
 // Thread safety: value type built by a free function; thread-compatible (immutable once built,
 // so a const GraphModel may be read from many threads).
@@ -47,7 +48,10 @@ struct GraphModel {
     bool anchor_pinned = false;           // chosen by an admin (else the earliest upload)
     std::vector<std::string> submap_ids;  // upload order
     bool poses_optimised = false;         // every member's pose comes from the optimised set
-    int64_t optimised_inputs_hash = 0;    // the set's fingerprint of its inputs (when optimised)
+    // What its optimisation depends on, as text (anchor, members at their versions, usable edges
+    // with their status and pin), and that text's fingerprint, which a PoseSet stores.
+    std::string inputs;
+    int64_t inputs_fingerprint = 0;
   };
 
   std::vector<Node> nodes;                 // upload order

@@ -10,7 +10,6 @@
 
 #include <atomic>
 #include <cstdint>
-#include <map>
 #include <memory>
 #include <mutex>
 #include <string>
@@ -46,10 +45,6 @@ class GraphOptimizer {
   Stats stats() const;
 
  private:
-  struct ComponentResult {
-    std::string inputs;  // what the result was computed from (InputsOf)
-    ComponentPoses result;
-  };
   void RunUntilClean();
   // One run over the published model; false when it was stopped or failed (logged).
   bool RunOnce();
@@ -65,7 +60,6 @@ class GraphOptimizer {
   bool scheduled_ = false;  // a run is queued or running
   bool dirty_ = false;      // a request came after the running one read the model
   Stats stats_;
-  std::map<std::string, ComponentResult> last_;  // by component id; touched by the run only
 };
 
 }  // namespace atlas::server
