@@ -22,3 +22,7 @@ if(OpenMP_CXX_FOUND)
 endif()
 set_target_properties(atlas_alignment PROPERTIES POSITION_INDEPENDENT_CODE ON)
 atlas_set_warnings(atlas_alignment)
+# The FFTs and spectral products multiply std::complex values that are always finite: without
+# the C99 NaN/infinity recovery of every product they run several times faster, and a finite
+# product is the same either way.
+set_source_files_properties(src/correlation_engine.cc PROPERTIES COMPILE_OPTIONS -fcx-limited-range)

@@ -27,36 +27,57 @@ int NiceSize(int n) {
 // thread.
 class Fft2d {
  public:
-  Fft2d(int nx, int ny) : nx_(nx), ny_(ny), row_(std::max(nx, ny)), col_in_(ny), col_out_(ny) {}
+  Fft2d(int nx, int ny)
+      : nx_(nx), ny_(ny), stride_(ny + 4), row_(nx), block_in_(kBlock * stride_), block_out_(ny) {}
 
   void Forward(std::vector<Complex>& data) { Run(data, true); }
   void Inverse(std::vector<Complex>& data) { Run(data, false); }
 
  private:
+  // Columns go through the FFT this many at a time: gathering them reads each row's cache line
+  // once instead of once per column. Their copies lie stride_ apart, a little more than a column,
+  // so that they do not all fall into the same cache set.
+  static constexpr int kBlock = 8;
+
   void Run(std::vector<Complex>& data, bool forward) {
     for (int y = 0; y < ny_; ++y) {
       Complex* line = data.data() + static_cast<size_t>(y) * nx_;
-      if (forward) {
-        fft_.fwd(row_.data(), line, nx_);
-      } else {
-        fft_.inv(row_.data(), line, nx_);
+      // A zero row stays zero (model images are zero outside the model's footprint).
+      if (std::all_of(line, line + nx_, [](const Complex& c) { return c == Complex(0, 0); })) {
+        continue;
       }
-      std::copy(row_.begin(), row_.begin() + nx_, line);
+      Transform(row_.data(), line, nx_, forward);
+      std::copy(row_.begin(), row_.end(), line);
     }
-    for (int x = 0; x < nx_; ++x) {
-      for (int y = 0; y < ny_; ++y) col_in_[y] = data[static_cast<size_t>(y) * nx_ + x];
-      if (forward) {
-        fft_.fwd(col_out_.data(), col_in_.data(), ny_);
-      } else {
-        fft_.inv(col_out_.data(), col_in_.data(), ny_);
+    for (int x0 = 0; x0 < nx_; x0 += kBlock) {
+      const int width = std::min(kBlock, nx_ - x0);
+      for (int y = 0; y < ny_; ++y) {
+        const Complex* line = data.data() + static_cast<size_t>(y) * nx_ + x0;
+        for (int b = 0; b < width; ++b) block_in_[static_cast<size_t>(b) * stride_ + y] = line[b];
       }
-      for (int y = 0; y < ny_; ++y) data[static_cast<size_t>(y) * nx_ + x] = col_out_[y];
+      for (int b = 0; b < width; ++b) {
+        Complex* column = block_in_.data() + static_cast<size_t>(b) * stride_;
+        Transform(block_out_.data(), column, ny_, forward);
+        std::copy(block_out_.begin(), block_out_.end(), column);
+      }
+      for (int y = 0; y < ny_; ++y) {
+        Complex* line = data.data() + static_cast<size_t>(y) * nx_ + x0;
+        for (int b = 0; b < width; ++b) line[b] = block_in_[static_cast<size_t>(b) * stride_ + y];
+      }
     }
   }
 
-  int nx_, ny_;
+  void Transform(Complex* out, const Complex* in, int n, bool forward) {
+    if (forward) {
+      fft_.fwd(out, in, n);
+    } else {
+      fft_.inv(out, in, n);
+    }
+  }
+
+  int nx_, ny_, stride_;
   Eigen::FFT<float> fft_;
-  std::vector<Complex> row_, col_in_, col_out_;
+  std::vector<Complex> row_, block_in_, block_out_;
 };
 
 std::vector<Complex> Spectrum(const Raster& r) {
@@ -140,19 +161,24 @@ class YawCorrelator {
     for (int j = 0; j < count; ++j) ModelSpectrum(yaws[j], &z_[j]);
     // C = P conj(A) + Q conj(B), A and B the model channels' spectra unpacked from Z; two yaws
     // share one inverse FFT (their correlations are real: one goes to the imaginary part).
-    const size_t n = f_.size();
-    for (size_t i = 0; i < n; ++i) {
-      const size_t mi = Mirror(i);
-      Complex c[2] = {Complex(0, 0), Complex(0, 0)};
-      for (int j = 0; j < count; ++j) {
-        const Complex zk = z_[j][i], zm = std::conj(z_[j][mi]);
-        const Complex a = 0.5f * (zk + zm);
-        const Complex b = Complex(0.0f, -0.5f) * (zk - zm);
-        c[j] = spec_a_[i] * std::conj(a) + spec_b_[i] * std::conj(b);
+    for (int y = 0; y < f_.ny; ++y) {
+      // The mirrored cell of (x, y) is ((nx - x) mod nx, (ny - y) mod ny).
+      const size_t row = static_cast<size_t>(y) * f_.nx;
+      const size_t mirror_row = static_cast<size_t>((f_.ny - y) % f_.ny) * f_.nx;
+      for (int x = 0; x < f_.nx; ++x) {
+        const size_t i = row + x, mi = mirror_row + (x == 0 ? 0 : f_.nx - x);
+        Complex c[2] = {Complex(0, 0), Complex(0, 0)};
+        for (int j = 0; j < count; ++j) {
+          const Complex zk = z_[j][i], zm = std::conj(z_[j][mi]);
+          const Complex a = 0.5f * (zk + zm);
+          const Complex b = Complex(0.0f, -0.5f) * (zk - zm);
+          c[j] = spec_a_[i] * std::conj(a) + spec_b_[i] * std::conj(b);
+        }
+        out_[i] = c[0] + Complex(0.0f, 1.0f) * c[1];
       }
-      out_[i] = c[0] + Complex(0.0f, 1.0f) * c[1];
     }
     fft_.Inverse(out_);
+    const size_t n = f_.size();
     for (int j = 0; j < count; ++j) {
       for (size_t i = 0; i < n; ++i) corr_[i] = j == 0 ? out_[i].real() : out_[i].imag();
       PickPeaks(f_, p_, corr_, allowed, yaws[j], out);
@@ -171,13 +197,6 @@ class YawCorrelator {
     z->resize(n);
     for (size_t i = 0; i < n; ++i) (*z)[i] = Complex(model_a_.v[i], model_b_.v[i]);
     fft_.Forward(*z);
-  }
-
-  // Negative index k -> (-k) mod n, per axis.
-  size_t Mirror(size_t i) const {
-    const int x = static_cast<int>(i % f_.nx), y = static_cast<int>(i / f_.nx);
-    return static_cast<size_t>((f_.ny - y) % f_.ny) * f_.nx +
-           static_cast<size_t>((f_.nx - x) % f_.nx);
   }
 
   const SearchFrame& f_;
