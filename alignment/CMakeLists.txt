@@ -24,5 +24,11 @@ set_target_properties(atlas_alignment PROPERTIES POSITION_INDEPENDENT_CODE ON)
 atlas_set_warnings(atlas_alignment)
 # The FFTs and spectral products multiply std::complex values that are always finite: without
 # the C99 NaN/infinity recovery of every product they run several times faster, and a finite
-# product is the same either way.
-set_source_files_properties(src/correlation_engine.cc PROPERTIES COMPILE_OPTIONS -fcx-limited-range)
+# product is the same either way. GCC's flag; other compilers (clang for the fuzzers) keep the
+# recovery.
+include(CheckCXXCompilerFlag)
+check_cxx_compiler_flag(-fcx-limited-range ATLAS_HAS_CX_LIMITED_RANGE)
+if(ATLAS_HAS_CX_LIMITED_RANGE)
+  set_source_files_properties(src/correlation_engine.cc PROPERTIES COMPILE_OPTIONS
+                              -fcx-limited-range)
+endif()

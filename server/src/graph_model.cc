@@ -155,7 +155,7 @@ int64_t Fingerprint(const std::string& text) {
   return static_cast<int64_t>(hash);
 }
 
-// Each component's inputs in one pass over the nodes and one over the edges.
+// Each component's inputs, fingerprinted, in one pass over the nodes and one over the edges.
 void DescribeInputs(GraphModel& model) {
   std::map<std::string, std::ostringstream> texts;
   for (const GraphModel::ComponentInfo& component : model.components) {
@@ -172,8 +172,7 @@ void DescribeInputs(GraphModel& model) {
                               << edge.pinned;
   }
   for (GraphModel::ComponentInfo& component : model.components) {
-    component.inputs = texts[component.component_id].str();
-    component.inputs_fingerprint = Fingerprint(component.inputs);
+    component.inputs_fingerprint = Fingerprint(texts[component.component_id].str());
   }
 }
 

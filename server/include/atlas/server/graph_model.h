@@ -48,9 +48,8 @@ struct GraphModel {
     bool anchor_pinned = false;           // chosen by an admin (else the earliest upload)
     std::vector<std::string> submap_ids;  // upload order
     bool poses_optimised = false;         // every member's pose comes from the optimised set
-    // What its optimisation depends on, as text (anchor, members at their versions, usable edges
-    // with their status and pin), and that text's fingerprint, which a PoseSet stores.
-    std::string inputs;
+    // Fingerprint of what its optimisation depends on (anchor, members at their versions, usable
+    // edges with their status and pin); a PoseSet stores the one it was computed from.
     int64_t inputs_fingerprint = 0;
   };
 
