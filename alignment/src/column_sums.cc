@@ -7,9 +7,13 @@
 
 namespace atlas::alignment {
 
+uint64_t ColumnSums::KeyOf(const Eigen::Vector2f& xy) const {
+  return PackCell(static_cast<int64_t>(std::floor(xy.x() * inv_cell_)),
+                  static_cast<int64_t>(std::floor(xy.y() * inv_cell_)), 0);
+}
+
 void ColumnSums::Add(const Eigen::Vector2f& xy, float weight) {
-  const uint64_t key = PackCell(static_cast<int64_t>(std::floor(xy.x() * inv_cell_)),
-                                static_cast<int64_t>(std::floor(xy.y() * inv_cell_)), 0);
+  const uint64_t key = KeyOf(xy);
   // Points often come cell by cell (a free leaf's samples column by column): reusing the last
   // cell saves table probes, which miss the cache on a large map.
   if (sums_.empty() || key != last_key_) {

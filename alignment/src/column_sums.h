@@ -23,10 +23,15 @@ class ColumnSums {
   // `cell`: grid edge, metres.
   explicit ColumnSums(double cell) : inv_cell_(1.0 / cell) {}
   void Add(const Eigen::Vector2f& xy, float weight);
+  bool SameCell(const Eigen::Vector2f& a, const Eigen::Vector2f& b) const {
+    return KeyOf(a) == KeyOf(b);
+  }
   // Columns of positive weight, sorted by x then y: the same whatever order points came in.
   std::vector<Column> Columns() const;
 
  private:
+  uint64_t KeyOf(const Eigen::Vector2f& xy) const;
+
   double inv_cell_;
   KeyIndex cells_;
   std::vector<Eigen::Vector3d> sums_;  // per cell: sum w*x, sum w*y, sum w

@@ -70,8 +70,10 @@ double DefaultPair::CentroidDistance(const Eigen::Isometry3d& a, const Eigen::Is
 }
 
 bool DefaultPair::SamePose(const Eigen::Isometry3d& a, const Eigen::Isometry3d& b) const {
-  return RotationErrorDeg(a, b) < params_.verify.distinct_rotation_deg &&
-         CentroidDistance(a, b) < params_.verify.distinct_translation;
+  const VerifyParams& v = params_.verify;
+  const double voxel = std::max(scene_.resolution, model_.resolution);
+  const double distinct = std::max(v.distinct_translation, v.distinct_translation_voxels * voxel);
+  return RotationErrorDeg(a, b) < v.distinct_rotation_deg && CentroidDistance(a, b) < distinct;
 }
 
 namespace {

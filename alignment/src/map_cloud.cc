@@ -98,8 +98,8 @@ std::vector<Eigen::Vector3f> EstimateNormals(const std::vector<Eigen::Vector3f>&
   return normals;
 }
 
-void ForEachFreeSample(const octomap::OcTree& tree, double cell,
-                       const std::function<void(const Eigen::Vector3f&)>& visit) {
+void ForEachFreeRun(const octomap::OcTree& tree, double cell,
+                    const std::function<void(const FreeRun&)>& visit) {
   // When the cell is the voxel times a power of two, a leaf larger than a cell is a union of
   // whole cells that no other leaf touches: its samples need no check for duplicates. That is
   // most samples of a large outdoor map.
@@ -109,14 +109,20 @@ void ForEachFreeSample(const octomap::OcTree& tree, double cell,
   auto visit_once = [&](const Eigen::Vector3f& p) {
     bool inserted = false;
     seen.Insert(KeyOf(p, cell), &inserted);
-    if (inserted) visit(p);  // the first sample of a cell in leaf order
+    if (inserted) visit(FreeRun{p, 0.0f, 1});  // the first sample of a cell in leaf order
   };
   for (auto it = tree.begin_leafs(), end = tree.end_leafs(); it != end; ++it) {
     if (tree.isNodeOccupied(*it)) continue;
     const double size = it.getSize();
     const Eigen::Vector3d centre(it.getX(), it.getY(), it.getZ());
     if (size <= cell) {
-      visit_once(centre.cast<float>());
+      // A leaf of exactly one cell is alone in it too (the voxel-sized leaves of a map sampled
+      // at its resolution: most leaves, and the table would have to hold them all).
+      if (nested && size > 0.5 * cell) {
+        visit(FreeRun{centre.cast<float>(), 0.0f, 1});
+      } else {
+        visit_once(centre.cast<float>());
+      }
       continue;
     }
     const int n = static_cast<int>(std::ceil(size / cell - 1e-6));
@@ -124,14 +130,14 @@ void ForEachFreeSample(const octomap::OcTree& tree, double cell,
     const Eigen::Vector3d corner = centre - Eigen::Vector3d::Constant(size / 2);
     for (int i = 0; i < n; ++i) {
       for (int j = 0; j < n; ++j) {
+        const Eigen::Vector3f bottom =
+            (corner + step * Eigen::Vector3d(i + 0.5, j + 0.5, 0.5)).cast<float>();
+        if (nested) {
+          visit(FreeRun{bottom, static_cast<float>(step), n});
+          continue;
+        }
         for (int k = 0; k < n; ++k) {
-          const Eigen::Vector3f p =
-              (corner + step * Eigen::Vector3d(i + 0.5, j + 0.5, k + 0.5)).cast<float>();
-          if (nested) {
-            visit(p);
-          } else {
-            visit_once(p);
-          }
+          visit_once((corner + step * Eigen::Vector3d(i + 0.5, j + 0.5, k + 0.5)).cast<float>());
         }
       }
     }
@@ -140,7 +146,9 @@ void ForEachFreeSample(const octomap::OcTree& tree, double cell,
 
 std::vector<Eigen::Vector3f> FreeSamples(const octomap::OcTree& tree, double cell) {
   std::vector<Eigen::Vector3f> samples;
-  ForEachFreeSample(tree, cell, [&](const Eigen::Vector3f& p) { samples.push_back(p); });
+  ForEachFreeRun(tree, cell, [&](const FreeRun& run) {
+    for (int k = 0; k < run.count; ++k) samples.push_back(run.Sample(k));
+  });
   return samples;
 }
 

@@ -32,10 +32,19 @@ std::vector<Eigen::Vector3f> VoxelDownsample(const std::vector<Eigen::Vector3f>&
 std::vector<Eigen::Vector3f> EstimateNormals(const std::vector<Eigen::Vector3f>& points,
                                              double radius, int min_neighbours, int threads);
 
+// `count` free samples one above the other: first, first + (0, 0, rise), ...
+struct FreeRun {
+  Eigen::Vector3f first;
+  float rise = 0.0f;  // metres
+  int count = 1;
+  Eigen::Vector3f Sample(int k) const { return first + Eigen::Vector3f(0, 0, rise * k); }
+};
+
 // Free space sampled every `cell` metres (one sample per cell covered by a free leaf), each
-// sample passed to `visit` once, in leaf order.
-void ForEachFreeSample(const octomap::OcTree& tree, double cell,
-                       const std::function<void(const Eigen::Vector3f&)>& visit);
+// sample passed to `visit` once, in leaf order, gathered into vertical runs where a leaf spans
+// several cells (most of a large outdoor map's free space: far fewer calls).
+void ForEachFreeRun(const octomap::OcTree& tree, double cell,
+                    const std::function<void(const FreeRun&)>& visit);
 // The same samples in one vector.
 std::vector<Eigen::Vector3f> FreeSamples(const octomap::OcTree& tree, double cell);
 

@@ -12,6 +12,7 @@ ParamTable VerifyParamTable(VerifyParams& v) {
       {"verify.margin", &v.margin, 0.0, 1.0},
       {"verify.distinct_translation", &v.distinct_translation, 0.0, 1e3},
       {"verify.distinct_rotation_deg", &v.distinct_rotation_deg, 0.0, 180.0},
+      {"verify.distinct_translation_voxels", &v.distinct_translation_voxels, 0.0, 1e3},
       {"verify.max_grid_cells", &v.max_grid_cells, 1e3, 1e10},
       {"verify.min_constraint_ratio", &v.min_constraint_ratio, 0.0, 1.0},
       {"verify.shift_cells", &v.shift_cells, 0.0, 100.0},

@@ -78,8 +78,8 @@ absl::StatusOr<std::unique_ptr<YawMap>> PrepareYawMap(const octomap::OcTree& tre
   map->normals_level = Rotate(R, map->normals);
   map->ground_level = GroundColumns(map->points_level, map->normals_level, params.terrain);
   FreeColumnBuilder free_columns(map->free_sample_cell);
-  ForEachFreeSample(tree, map->free_sample_cell,
-                    [&](const Eigen::Vector3f& p) { free_columns.Add(R * p); });
+  ForEachFreeRun(tree, map->free_sample_cell,
+                 [&](const FreeRun& run) { free_columns.Add(R, run); });
   map->free_columns_level = free_columns.Columns();
   map->verify_level = Rotate(R, map->verify.sample);
   map->centroid = Centroid(map->points);

@@ -195,6 +195,18 @@ std::vector<int> CoarseToFineYaws(const LeveledMap& scene, const LeveledMap& mod
 
 }  // namespace
 
+void FreeColumnBuilder::Add(const Eigen::Matrix3f& R, const FreeRun& run) {
+  const Eigen::Vector2f first = (R * run.first).head<2>();
+  const Eigen::Vector2f last = (R * run.Sample(run.count - 1)).head<2>();
+  // A column is convex: a segment whose ends are in it lies in it, and its samples' weighted
+  // sum is their count at the segment's midpoint.
+  if (sums_.SameCell(first, last)) {
+    sums_.Add(0.5f * (first + last), static_cast<float>(run.count));
+    return;
+  }
+  for (int k = 0; k < run.count; ++k) Add(R * run.Sample(k));
+}
+
 std::vector<Eigen::Vector3f> FreeColumnBuilder::Columns() const {
   std::vector<Eigen::Vector3f> out;
   for (const Column& c : sums_.Columns()) out.emplace_back(c.xy.x(), c.xy.y(), c.weight);

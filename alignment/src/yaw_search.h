@@ -22,6 +22,7 @@
 #include "atlas/alignment/yaw_search_params.h"
 #include "column_sums.h"
 #include "correlation_engine.h"
+#include "map_cloud.h"
 
 namespace atlas::alignment {
 
@@ -43,6 +44,9 @@ class FreeColumnBuilder {
  public:
   explicit FreeColumnBuilder(double sample_cell) : sums_(sample_cell / 2) {}
   void Add(const Eigen::Vector3f& sample) { sums_.Add(sample.head<2>(), 1.0f); }
+  // A run of a map's samples turned into the leveled frame by R: one entry when the whole run
+  // falls into one column, as it does on a level map.
+  void Add(const Eigen::Matrix3f& R, const FreeRun& run);
   std::vector<Eigen::Vector3f> Columns() const;
 
  private:

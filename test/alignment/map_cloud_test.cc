@@ -39,10 +39,11 @@ std::set<uint64_t> FreeCellsByEnumeration(const octomap::OcTree& tree, double ce
   return cells;
 }
 
-// One sample per free cell, none twice: on geb079 (8 cm voxels) with a cell of two voxels, where
-// large leaves skip the duplicate check, and with 0.2 m, where every sample is checked.
+// One sample per free cell, none twice: on geb079 (8 cm voxels) with a cell of one and of two
+// voxels, where leaves of a cell or more skip the duplicate check, and with 0.2 m, where every
+// sample is checked.
 TEST(FreeSamplesTest, OneSamplePerFreeCell) {
-  for (const double cell : {0.16, 0.2}) {
+  for (const double cell : {0.08, 0.16, 0.2}) {
     const std::vector<Eigen::Vector3f> samples = FreeSamples(testing::Geb079(), cell);
     std::set<uint64_t> seen;
     for (const auto& p : samples) EXPECT_TRUE(seen.insert(CellKey(p, cell)).second) << cell;

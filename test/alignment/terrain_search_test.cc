@@ -62,11 +62,11 @@ TEST(TerrainSearchTest, FindsTheCampusEastPoseFromTheGroundAlone) {
       TerrainSearcher(TerrainParams())
           .Search(
               scene, model, 2, [] { return true; }, &stats, &probes);
-  EXPECT_EQ(stats.yaw_steps, 180);
+  EXPECT_EQ(stats.yaw_steps, 120);
   EXPECT_GT(std::min(stats.scene_signal, stats.model_signal), TerrainParams().min_signal);
   ASSERT_FALSE(peaks.empty());
-  // The best peak is the truth, to the search's yaw step and a few cells.
-  EXPECT_LT(YawErrorDeg(peaks[0].yaw, probe.yaw), 2.0);
+  // The best peak is the truth, to half the search's 3 degree yaw step and a few cells.
+  EXPECT_LT(YawErrorDeg(peaks[0].yaw, probe.yaw), 1.6);
   EXPECT_LT((peaks[0].translation - probe.translation).norm(), 3.0);
   ASSERT_EQ(stats.probe_scores.size(), 1u);
   EXPECT_GT(stats.probe_scores[0], 0.5 * peaks[0].score);

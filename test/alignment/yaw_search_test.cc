@@ -131,5 +131,35 @@ TEST(YawSearchEdgeTest, EmptyMapGivesNoHypothesis) {
                   .empty());
 }
 
+// A run of free samples in one leveled column is one entry: the columns come out as with every
+// sample on its own, on geb079 tilted by 3 degrees (so that some runs cross columns).
+TEST(FreeColumnBuilderTest, RunsGiveTheColumnsOfTheirSamples) {
+  const double cell = 0.16;  // two voxels: leaves of several cells come as runs
+  const Eigen::Matrix3f R =
+      Eigen::AngleAxisf(3.0f * M_PI / 180.0f, Eigen::Vector3f(1, 2, 0).normalized())
+          .toRotationMatrix();
+  FreeColumnBuilder by_run(cell), by_sample(cell);
+  size_t runs = 0, samples = 0, longer_runs = 0;
+  ForEachFreeRun(Geb079(), cell, [&](const FreeRun& run) {
+    by_run.Add(R, run);
+    for (int k = 0; k < run.count; ++k) by_sample.Add(R * run.Sample(k));
+    ++runs;
+    samples += run.count;
+    if (run.count > 1) ++longer_runs;
+  });
+  EXPECT_GT(longer_runs, 1000u);
+  EXPECT_LT(runs, samples);
+  const std::vector<Eigen::Vector3f> a = by_run.Columns(), b = by_sample.Columns();
+  ASSERT_EQ(a.size(), b.size());
+  Eigen::Vector3d sum_a = Eigen::Vector3d::Zero(), sum_b = Eigen::Vector3d::Zero();
+  for (size_t i = 0; i < a.size(); ++i) {
+    sum_a += Eigen::Vector3d(a[i].x() * a[i].z(), a[i].y() * a[i].z(), a[i].z());
+    sum_b += Eigen::Vector3d(b[i].x() * b[i].z(), b[i].y() * b[i].z(), b[i].z());
+  }
+  EXPECT_DOUBLE_EQ(sum_a.z(), static_cast<double>(samples));
+  EXPECT_DOUBLE_EQ(sum_b.z(), static_cast<double>(samples));
+  EXPECT_LT((sum_a - sum_b).head<2>().norm(), 1e-6 * samples);
+}
+
 }  // namespace
 }  // namespace atlas::alignment

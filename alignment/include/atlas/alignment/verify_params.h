@@ -18,7 +18,10 @@ struct VerifyParams {
   double distinct_translation = 1.0;   // metres; hypotheses that put the model centroid
                                        // farther apart are distinct
   double distinct_rotation_deg = 5.0;  // degrees
-  double max_grid_cells = 80e6;        // cells of the dense verification grid (coarsened above)
+  // The distinct distance is at least this many voxels of the coarser map: on 20 cm outdoor
+  // maps, ICP from nearby hypotheses settles up to a metre or two apart on the same overlap.
+  double distinct_translation_voxels = 10.0;  // voxels
+  double max_grid_cells = 80e6;  // cells of the dense verification grid (coarsened above)
   // Pinned-pose check on the accepted pose: eigenvalues of the translational block of the final
   // point-to-plane normal matrix (sum w n n^T); smallest / largest below this means the pose can
   // slide along the weakest direction (a single wall, a featureless corridor) and is rejected.

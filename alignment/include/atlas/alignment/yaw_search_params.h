@@ -60,7 +60,7 @@ struct TerrainParams {
   double cell = 0.6;                     // metres; image cell (coarser for large maps)
   int max_grid_side = 512;               // cells
   double max_slope = 0.3;                // slopes capped at this (rise over run, unitless)
-  double yaw_step_deg = 2.0;             // degrees
+  double yaw_step_deg = 3.0;             // degrees
   double min_signal = 4.0;               // m^2 of slope energy either ground must carry
   int peaks_per_yaw = 2;                 // local maxima kept per yaw step
   int top_k = 8;                         // hypotheses added to the wall search's
