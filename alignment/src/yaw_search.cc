@@ -196,6 +196,10 @@ std::vector<int> CoarseToFineYaws(const LeveledMap& scene, const LeveledMap& mod
 }  // namespace
 
 void FreeColumnBuilder::Add(const Eigen::Matrix3f& R, const FreeRun& run) {
+  if (run.count == 1) {  // most leaves of an indoor map
+    Add(R * run.first);
+    return;
+  }
   const Eigen::Vector2f first = (R * run.first).head<2>();
   const Eigen::Vector2f last = (R * run.Sample(run.count - 1)).head<2>();
   // A column is convex: a segment whose ends are in it lies in it, and its samples' weighted
