@@ -74,7 +74,7 @@ class DefaultPair {
   OccupancyVerifier verifier_;
   VerifyMap scene_v_, model_v_;
   PointToPlaneIcp icp_;
-  std::vector<Eigen::Vector3f> model_sampled_;  // the model points every hypothesis's ICP uses
+  IcpSource model_sampled_;  // the model points every hypothesis's ICP uses
 };
 
 // Refuses maps whose working clouds are too small to align; exports their sizes and tilts.

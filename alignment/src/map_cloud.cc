@@ -62,6 +62,41 @@ std::vector<Eigen::Vector3f> VoxelDownsample(const std::vector<Eigen::Vector3f>&
   return out;
 }
 
+namespace {
+
+// The low 21 bits of v spread to every third bit.
+uint64_t SpreadBits(uint64_t v) {
+  v &= 0x1fffff;
+  v = (v | v << 32) & 0x1f00000000ffffULL;
+  v = (v | v << 16) & 0x1f0000ff0000ffULL;
+  v = (v | v << 8) & 0x100f00f00f00f00fULL;
+  v = (v | v << 4) & 0x10c30c30c30c30c3ULL;
+  v = (v | v << 2) & 0x1249249249249249ULL;
+  return v;
+}
+
+}  // namespace
+
+void SortAlongMortonCurve(std::vector<Eigen::Vector3f>* points, double cell) {
+  if (points->empty()) return;
+  Eigen::Vector3f lo = points->front();
+  for (const auto& p : *points) lo = lo.cwiseMin(p);
+  const float inv_cell = static_cast<float>(1.0 / cell);
+  std::vector<std::pair<uint64_t, uint32_t>> order(points->size());
+  for (size_t i = 0; i < points->size(); ++i) {
+    const Eigen::Vector3f c = ((*points)[i] - lo) * inv_cell;
+    order[i] = {SpreadBits(static_cast<uint64_t>(c.x())) |
+                    SpreadBits(static_cast<uint64_t>(c.y())) << 1 |
+                    SpreadBits(static_cast<uint64_t>(c.z())) << 2,
+                static_cast<uint32_t>(i)};
+  }
+  std::sort(order.begin(), order.end());
+  std::vector<Eigen::Vector3f> sorted;
+  sorted.reserve(points->size());
+  for (const auto& [code, i] : order) sorted.push_back((*points)[i]);
+  *points = std::move(sorted);
+}
+
 std::vector<Eigen::Vector3f> EstimateNormals(const std::vector<Eigen::Vector3f>& points,
                                              double radius, int min_neighbours, int threads) {
   const PointHash hash(points, 2.0 * radius);

@@ -26,6 +26,11 @@ std::vector<Eigen::Vector3f> OccupiedVoxelCentres(const octomap::OcTree& tree);
 std::vector<Eigen::Vector3f> VoxelDownsample(const std::vector<Eigen::Vector3f>& points,
                                              double cell);
 
+// Reorders `points` along a Morton (Z-order) curve over cells of edge `cell` (metres): points
+// near each other in space end up near each other in the vector, so lookups of the points in
+// order, even after a rigid motion, touch memory in runs instead of at random.
+void SortAlongMortonCurve(std::vector<Eigen::Vector3f>* points, double cell);
+
 // PCA normals from the neighbours within `radius` (metres). A normal is left zero when fewer
 // than `min_neighbours` are found or the neighbourhood is not planar (a line or a blob).
 // Normals are not oriented (sign is arbitrary).

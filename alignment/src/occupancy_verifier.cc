@@ -4,10 +4,13 @@
 #include <cmath>
 #include <sstream>
 
+#include "map_cloud.h"
 #include "point_to_plane_icp.h"
 
 namespace atlas::alignment {
 namespace {
+
+constexpr double kSampleSortCell = 0.1;  // metres; finer than any grid cell that matters
 
 // floor(a / 2^shift) for signed a.
 int64_t FloorShift(int64_t a, int shift) {
@@ -32,6 +35,7 @@ OccupancyGrid::OccupancyGrid(const octomap::OcTree& tree, double max_cells) {
   }
   if (lo[0] > hi[0]) {
     cell_ = res;
+    inv_cell_ = 1.0 / res;
     return;
   }
   int shift = 0;
@@ -43,6 +47,7 @@ OccupancyGrid::OccupancyGrid(const octomap::OcTree& tree, double max_cells) {
   };
   while (cells_at(shift) > max_cells && shift < 8) ++shift;
   cell_ = res * static_cast<double>(1 << shift);
+  inv_cell_ = 1.0 / cell_;
   for (int a = 0; a < 3; ++a) {
     origin_[a] = FloorShift(lo[a], shift);
     dims_[a] = FloorShift(hi[a], shift) - origin_[a] + 1;
@@ -95,6 +100,9 @@ VerifyData MakeVerifySample(const std::vector<Eigen::Vector3f>& occupied,
                             const VerifyParams& params) {
   VerifyData data;
   data.sample = Subsample(occupied, static_cast<size_t>(std::max(1, params.max_points)));
+  // Verification looks every sample up in a grid of up to max_grid_cells bytes: in curve order
+  // the lookups of one pose run through that grid instead of jumping across it.
+  SortAlongMortonCurve(&data.sample, kSampleSortCell);
   data.occupied_total = occupied.size();
   return data;
 }

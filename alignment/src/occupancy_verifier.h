@@ -50,9 +50,14 @@ class OccupancyGrid {
   size_t size() const { return cells_.size(); }
 
  private:
-  int64_t Index(float v) const { return static_cast<int64_t>(std::floor(v / cell_)); }
+  int64_t Index(float v) const {
+    const double f = static_cast<double>(v) * inv_cell_;
+    const int64_t i = static_cast<int64_t>(f);
+    return i - (f < static_cast<double>(i));  // floor, without the library call
+  }
 
   double cell_ = 0.0;
+  double inv_cell_ = 0.0;
   int64_t origin_[3] = {0, 0, 0};
   int64_t dims_[3] = {0, 0, 0};
   std::vector<uint8_t> cells_;

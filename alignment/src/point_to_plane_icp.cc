@@ -12,6 +12,8 @@
 namespace atlas::alignment {
 namespace {
 
+constexpr double kSourceSortCell = 0.1;  // metres; only the order of the points depends on it
+
 int64_t CellOf(float v, double cell) { return static_cast<int64_t>(std::floor(v / cell)); }
 
 }  // namespace
@@ -139,13 +141,32 @@ IcpResult PointToPlaneIcp::RunLevel(const std::vector<Eigen::Vector3f>& source, 
 IcpResult PointToPlaneIcp::Align(const std::vector<Eigen::Vector3f>& source,
                                  const Eigen::Isometry3d& T_target_source_initial,
                                  const StopPredicate& should_stop) const {
-  const std::vector<Eigen::Vector3f> sampled = SampleSource(source);
+  const IcpSource sampled = SampleSource(source);
   const IcpResult coarse = AlignCoarse(sampled, T_target_source_initial, should_stop);
   if (!coarse.ok) return coarse;
   return AlignFinest(sampled, coarse, should_stop);
 }
 
-IcpResult PointToPlaneIcp::AlignCoarse(const std::vector<Eigen::Vector3f>& sub,
+IcpSource PointToPlaneIcp::SampleSource(const std::vector<Eigen::Vector3f>& source) const {
+  // A fixed shuffle's prefixes: coarse levels need fewer points, half per level above the
+  // finest.
+  const std::vector<Eigen::Vector3f> shuffled =
+      Subsample(source, static_cast<size_t>(params_.max_points));
+  IcpSource sampled;
+  for (size_t l = 0; l < levels_.size(); ++l) {
+    const size_t finer = levels_.size() - 1 - l;
+    const size_t keep = finer == 0
+                            ? shuffled.size()
+                            : std::max<size_t>(static_cast<size_t>(params_.min_correspondences) * 4,
+                                               shuffled.size() >> std::min<size_t>(finer, 8));
+    sampled.levels.emplace_back(shuffled.begin(),
+                                shuffled.begin() + std::min(keep, shuffled.size()));
+    SortAlongMortonCurve(&sampled.levels.back(), kSourceSortCell);
+  }
+  return sampled;
+}
+
+IcpResult PointToPlaneIcp::AlignCoarse(const IcpSource& sampled,
                                        const Eigen::Isometry3d& T_target_source_initial,
                                        const StopPredicate& should_stop) const {
   IcpResult result;
@@ -153,11 +174,7 @@ IcpResult PointToPlaneIcp::AlignCoarse(const std::vector<Eigen::Vector3f>& sub,
   result.ok = true;
   int iterations = 0;
   for (size_t l = 0; l + 1 < levels_.size(); ++l) {
-    // Coarse levels need fewer points: halve per level above the finest.
-    const size_t keep = std::max<size_t>(static_cast<size_t>(params_.min_correspondences) * 4,
-                                         sub.size() >> std::min<size_t>(levels_.size() - 1 - l, 8));
-    const std::vector<Eigen::Vector3f> part(sub.begin(), sub.begin() + std::min(keep, sub.size()));
-    result = RunLevel(part, *levels_[l], result.T_target_source, should_stop);
+    result = RunLevel(sampled.levels[l], *levels_[l], result.T_target_source, should_stop);
     iterations += result.iterations;
     if (!result.ok) break;
   }
@@ -165,10 +182,10 @@ IcpResult PointToPlaneIcp::AlignCoarse(const std::vector<Eigen::Vector3f>& sub,
   return result;
 }
 
-IcpResult PointToPlaneIcp::AlignFinest(const std::vector<Eigen::Vector3f>& sampled,
-                                       const IcpResult& coarse,
+IcpResult PointToPlaneIcp::AlignFinest(const IcpSource& sampled, const IcpResult& coarse,
                                        const StopPredicate& should_stop) const {
-  IcpResult result = RunLevel(sampled, *levels_.back(), coarse.T_target_source, should_stop);
+  IcpResult result =
+      RunLevel(sampled.levels.back(), *levels_.back(), coarse.T_target_source, should_stop);
   result.iterations += coarse.iterations;
   return result;
 }
@@ -176,8 +193,8 @@ IcpResult PointToPlaneIcp::AlignFinest(const std::vector<Eigen::Vector3f>& sampl
 IcpResult PointToPlaneIcp::RefineFine(const std::vector<Eigen::Vector3f>& source,
                                       const Eigen::Isometry3d& T_target_source_initial,
                                       const StopPredicate& should_stop) const {
-  const std::vector<Eigen::Vector3f> sub =
-      Subsample(source, 4 * static_cast<size_t>(params_.max_points));
+  std::vector<Eigen::Vector3f> sub = Subsample(source, 4 * static_cast<size_t>(params_.max_points));
+  SortAlongMortonCurve(&sub, kSourceSortCell);
   return RunLevel(sub, *levels_.back(), T_target_source_initial, should_stop);
 }
 

@@ -41,6 +41,12 @@ using StopPredicate = std::function<bool()>;
 std::vector<Eigen::Vector3f> Subsample(const std::vector<Eigen::Vector3f>& points,
                                        size_t max_points);
 
+// The source points of each ICP level (coarse to fine), each set in Morton-curve order so that
+// consecutive nearest-neighbour queries probe nearby cells.
+struct IcpSource {
+  std::vector<std::vector<Eigen::Vector3f>> levels;
+};
+
 class PointToPlaneIcp {
  public:
   // target points with unit normals (points whose normal is zero are not used).
@@ -56,13 +62,10 @@ class PointToPlaneIcp {
   // Align() in two steps, on `sampled` = SampleSource(source), which a caller aligning the same
   // source from many initial poses keeps: every level but the finest, then the finest from
   // where that ended.
-  std::vector<Eigen::Vector3f> SampleSource(const std::vector<Eigen::Vector3f>& source) const {
-    return Subsample(source, static_cast<size_t>(params_.max_points));
-  }
-  IcpResult AlignCoarse(const std::vector<Eigen::Vector3f>& sampled,
-                        const Eigen::Isometry3d& T_target_source_initial,
+  IcpSource SampleSource(const std::vector<Eigen::Vector3f>& source) const;
+  IcpResult AlignCoarse(const IcpSource& sampled, const Eigen::Isometry3d& T_target_source_initial,
                         const StopPredicate& should_stop = {}) const;
-  IcpResult AlignFinest(const std::vector<Eigen::Vector3f>& sampled, const IcpResult& coarse,
+  IcpResult AlignFinest(const IcpSource& sampled, const IcpResult& coarse,
                         const StopPredicate& should_stop = {}) const;
   size_t levels() const { return levels_.size(); }
   // The finest level only, with every point of `source` (up to 4 x max_points).

@@ -2,11 +2,13 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <random>
 #include <set>
 #include <vector>
 
-#include "thesis_test_util.h"
+#include "yaw_test_util.h"
 
 namespace atlas::alignment {
 namespace {
@@ -50,6 +52,30 @@ TEST(FreeSamplesTest, OneSamplePerFreeCell) {
     EXPECT_EQ(seen, FreeCellsByEnumeration(testing::Geb079(), cell)) << cell;
     EXPECT_GT(samples.size(), 1000u);
   }
+}
+
+// Mean distance from each point to the next one in the vector.
+double MeanStep(const std::vector<Eigen::Vector3f>& points) {
+  double sum = 0;
+  for (size_t i = 1; i < points.size(); ++i) sum += (points[i] - points[i - 1]).norm();
+  return sum / static_cast<double>(points.size() - 1);
+}
+
+// The curve order is a permutation of the same points in which neighbours in the vector are
+// neighbours in space: on geb079's occupied voxels, shuffled first, the step from one point to
+// the next falls from metres to about a voxel.
+TEST(MortonOrderTest, KeepsThePointsAndPutsNeighboursTogether) {
+  std::vector<Eigen::Vector3f> points = OccupiedVoxelCentres(testing::Geb079());
+  ASSERT_GT(points.size(), 10000u);
+  std::shuffle(points.begin(), points.end(), std::mt19937(3));
+  std::vector<Eigen::Vector3f> ordered = points;
+  SortAlongMortonCurve(&ordered, 0.1);
+  EXPECT_EQ(testing::SortedCoordinates(ordered), testing::SortedCoordinates(points));
+  EXPECT_GT(MeanStep(points), 3.0);
+  EXPECT_LT(MeanStep(ordered), 0.3);
+  std::vector<Eigen::Vector3f> again = ordered;
+  SortAlongMortonCurve(&again, 0.1);
+  EXPECT_EQ(again, ordered);
 }
 
 }  // namespace

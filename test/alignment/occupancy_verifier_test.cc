@@ -2,6 +2,9 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <tuple>
+
 #include "map_cloud.h"
 #include "point_to_plane_icp.h"
 #include "yaw_test_util.h"
@@ -61,6 +64,29 @@ TEST(OccupancyVerifierTest, AcceptsTruthRejectsCorridorRepeat) {
                          MakePose(180, 0, 0, Eigen::Vector3d::Zero()) *
                          Transform(Eigen::Translation3d(-10, 0, 0));
   EXPECT_FALSE(f.Verify(flip).passes);
+}
+
+// The pipeline's samples come from MakeVerifyData in curve order (for the grid's cache); the
+// counts are those of the same sample in random order, for the truth and for a wrong pose.
+TEST(OccupancyVerifierTest, SampleOrderChangesNoCount) {
+  const auto map = testing::LoadTree("fr_079.bt");
+  const VerifyFixture f(
+      *map, Box::FromCorners(Eigen::Vector3d(-9.8, -10, -0.5), Eigen::Vector3d(12, 8.3, 3)),
+      Box::FromCorners(Eigen::Vector3d(8, -10, -0.5), Eigen::Vector3d(30, 8.3, 3)));
+  const VerifyData scene = MakeVerifyData(*f.scene, OccupiedVoxelCentres(*f.scene), {});
+  const VerifyData model = MakeVerifyData(*f.model, OccupiedVoxelCentres(*f.model), {});
+  ASSERT_EQ(testing::SortedCoordinates(scene.sample), testing::SortedCoordinates(f.scene_sample));
+  ASSERT_NE(scene.sample, f.scene_sample);
+  for (const Transform& T :
+       {Transform::Identity(), MakePose(0, 0, 0, Eigen::Vector3d(-16.5, 0, 0))}) {
+    const Verification curve = OccupancyVerifier({}).Verify(scene.view(), model.view(), T);
+    const Verification random = f.Verify(T);
+    EXPECT_EQ(curve.agree_ms, random.agree_ms);
+    EXPECT_EQ(curve.conflict_ms, random.conflict_ms);
+    EXPECT_EQ(curve.agree_sm, random.agree_sm);
+    EXPECT_EQ(curve.conflict_sm, random.conflict_sm);
+    EXPECT_EQ(curve.passes, random.passes);
+  }
 }
 
 // Two crops that share nothing: overlaying them by any shift conflicts or agrees too little.

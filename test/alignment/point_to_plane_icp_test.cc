@@ -85,7 +85,7 @@ TEST(IcpStepsTest, CoarseThenFinestIsAlign) {
       MakePose(2.0, 0.0, 0.0, Eigen::Vector3d(0.2, -0.15, 0.1)) * T_source_target.inverse();
   const PointToPlaneIcp icp(IcpParams{}, problem.target, problem.normals, 0.1);
   ASSERT_EQ(icp.levels(), 3u);
-  const std::vector<Eigen::Vector3f> sampled = icp.SampleSource(problem.source);
+  const IcpSource sampled = icp.SampleSource(problem.source);
   const IcpResult coarse = icp.AlignCoarse(sampled, initial);
   ASSERT_TRUE(coarse.ok);
   const IcpResult stepped = icp.AlignFinest(sampled, coarse);
@@ -95,6 +95,29 @@ TEST(IcpStepsTest, CoarseThenFinestIsAlign) {
   EXPECT_EQ(stepped.iterations, whole.iterations);
   EXPECT_GT(stepped.iterations, coarse.iterations);
   EXPECT_EQ(stepped.correspondences, whole.correspondences);
+}
+
+// Each level's source: the finest holds max_points, each coarser level half of the next finer
+// one's points (a random half: the same shuffle's prefix), and every set is in curve order.
+TEST(IcpStepsTest, SourceLevelsHalveAndNest) {
+  const Problem problem = MakeProblem(MakePose(0.0, 0.0, 0.0, Eigen::Vector3d::Zero()));
+  IcpParams params;
+  params.max_points = 4000;
+  const PointToPlaneIcp icp(params, problem.target, problem.normals, 0.1);
+  ASSERT_GT(problem.source.size(), 4000u);
+  const IcpSource sampled = icp.SampleSource(problem.source);
+  ASSERT_EQ(sampled.levels.size(), icp.levels());
+  EXPECT_EQ(sampled.levels.back().size(), 4000u);
+  for (size_t l = 0; l + 1 < sampled.levels.size(); ++l) {
+    EXPECT_EQ(sampled.levels[l].size(), sampled.levels[l + 1].size() / 2);
+    auto finer = testing::SortedCoordinates(sampled.levels[l + 1]);
+    for (const auto& p : testing::SortedCoordinates(sampled.levels[l])) {
+      EXPECT_TRUE(std::binary_search(finer.begin(), finer.end(), p));
+    }
+  }
+  std::vector<Eigen::Vector3f> ordered = sampled.levels.back();
+  SortAlongMortonCurve(&ordered, 0.1);
+  EXPECT_EQ(ordered, sampled.levels.back());
 }
 
 TEST(IcpEdgeTest, NoOverlapReportsFailure) {

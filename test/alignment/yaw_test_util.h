@@ -6,8 +6,10 @@
 #include <octomap/OcTree.h>
 
 #include <Eigen/Geometry>
+#include <algorithm>
 #include <memory>
 #include <string>
+#include <tuple>
 #include <vector>
 
 #include "atlas/alignment/box.h"
@@ -67,6 +69,15 @@ inline std::vector<Eigen::Vector3f> CropPoints(const std::vector<Eigen::Vector3f
   for (const auto& p : points) {
     if (box.Contains(p.cast<double>())) out.push_back(p);
   }
+  return out;
+}
+
+// The points' coordinates in lexicographic order: equal for two orders of the same points.
+inline std::vector<std::tuple<float, float, float>> SortedCoordinates(
+    const std::vector<Eigen::Vector3f>& points) {
+  std::vector<std::tuple<float, float, float>> out;
+  for (const auto& p : points) out.emplace_back(p.x(), p.y(), p.z());
+  std::sort(out.begin(), out.end());
   return out;
 }
 

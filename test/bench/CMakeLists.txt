@@ -11,6 +11,10 @@ foreach(src ${atlas_benches})
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${name}.libs)
     file(STRINGS ${CMAKE_CURRENT_SOURCE_DIR}/${name}.libs libs)
     target_link_libraries(${name} PRIVATE ${libs})
+    # Benchmarks of alignment stages reach the library's private headers, as its tests do.
+    if("atlas_alignment" IN_LIST libs)
+      target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR}/alignment/src)
+    endif()
   endif()
 endforeach()
 # The alignment benchmark harness (scenario generator, suite runner, peer) lives beside; test/
