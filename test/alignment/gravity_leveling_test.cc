@@ -5,6 +5,7 @@
 #include <cmath>
 
 #include "map_cloud.h"
+#include "yaw_map.h"
 #include "yaw_test_util.h"
 
 namespace atlas::alignment {
@@ -66,6 +67,27 @@ TEST(GravityLevelingNoFloorTest, WallsAloneSuffice) {
   ASSERT_TRUE(tilted.leveled);
   EXPECT_LT(AngleDeg(tilted.up_map, tilt.rotation() * flat.up_map), 0.5);
   EXPECT_GT(tilted.wall_normals, 1000);
+}
+
+// Outdoors (fr_campus, 20 cm voxels: open ground, trees and a few facades) a tilt of 5.1 deg is
+// found as the map is prepared for alignment: the crop is tilted as an octree (re-voxelised, as
+// a robot's own map would be), and the up vector found on it is the tilted up vector of the
+// untilted crop within a degree, not a fraction of the tilt.
+TEST(GravityLevelingOutdoorTest, RecoversAFiveDegreeTiltOfCampusGround) {
+  const YawSearchParams params;
+  const PipelineContext context(600.0, 2, nullptr);
+  const std::unique_ptr<octomap::OcTree> flat_tree =
+      testing::CropMove(testing::FrCampus(), testing::CampusEastSceneBox(), Transform::Identity());
+  const Transform tilt = MakePose(37.0, 4.0, -3.2, Eigen::Vector3d(0.3, 0.2, 0.1));
+  const std::unique_ptr<octomap::OcTree> tilted_tree =
+      testing::CropMove(testing::FrCampus(), testing::CampusEastSceneBox(), tilt);
+  auto flat = PrepareYawMap(*flat_tree, params, 2, context);
+  auto tilted = PrepareYawMap(*tilted_tree, params, 2, context);
+  ASSERT_TRUE(flat.ok() && tilted.ok());
+  ASSERT_TRUE((*flat)->leveling.leveled && (*tilted)->leveling.leveled);
+  const Eigen::Vector3d expected = tilt.rotation() * (*flat)->leveling.up_map;
+  EXPECT_NEAR(AngleDeg(expected, Eigen::Vector3d::UnitZ()), 5.1, 1.5);
+  EXPECT_LT(AngleDeg((*tilted)->leveling.up_map, expected), 1.0);
 }
 
 TEST(GravityLevelingEdgeTest, TooFewNormalsLeaveTheMapAlone) {
