@@ -100,17 +100,17 @@ VerifyData MakeVerifySample(const std::vector<Eigen::Vector3f>& occupied,
                             const VerifyParams& params) {
   VerifyData data;
   data.sample = Subsample(occupied, static_cast<size_t>(std::max(1, params.max_points)));
-  // Verification looks every sample up in a grid of up to max_grid_cells bytes: in curve order
-  // the lookups of one pose run through that grid instead of jumping across it.
-  SortAlongMortonCurve(&data.sample, kSampleSortCell);
   data.occupied_total = occupied.size();
   return data;
 }
+
+void OrderForLookups(VerifyData* data) { SortAlongMortonCurve(&data->sample, kSampleSortCell); }
 
 VerifyData MakeVerifyData(const octomap::OcTree& tree, const std::vector<Eigen::Vector3f>& occupied,
                           const VerifyParams& params) {
   VerifyData data = MakeVerifySample(occupied, params);
   data.grid = MakeVerifyGrid(tree, params);
+  OrderForLookups(&data);
   return data;
 }
 

@@ -80,10 +80,15 @@ struct VerifyData {
 };
 
 // `occupied`: the tree's occupied voxel centres, which every caller has already computed.
-// MakeVerifyData = MakeVerifySample + MakeVerifyGrid; the grid needs only the tree, so a caller
-// may build it on another thread.
+// MakeVerifyData = MakeVerifySample + MakeVerifyGrid + OrderForLookups; the grid needs only the
+// tree, so a caller may build it on another thread.
+// The sample in random order (a caller may take a random subset of it as a prefix or by index).
 VerifyData MakeVerifySample(const std::vector<Eigen::Vector3f>& occupied,
                             const VerifyParams& params);
+// Reorders the sample along a Morton curve: Verify() looks every sample up in a grid of up to
+// max_grid_cells bytes, and in curve order the lookups of one pose run through that grid instead
+// of jumping across it. The counts do not depend on the order.
+void OrderForLookups(VerifyData* data);
 std::unique_ptr<OccupancyGrid> MakeVerifyGrid(const octomap::OcTree& tree,
                                               const VerifyParams& params);
 VerifyData MakeVerifyData(const octomap::OcTree& tree, const std::vector<Eigen::Vector3f>& occupied,

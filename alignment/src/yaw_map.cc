@@ -62,8 +62,8 @@ absl::StatusOr<std::unique_ptr<YawMap>> PrepareYawMap(const octomap::OcTree& tre
       std::max(1.0, std::round(params.cloud.working_resolution / map->resolution));
   std::vector<Eigen::Vector3f> full = OccupiedVoxelCentres(tree);
   map->points = VoxelDownsample(full, map->working_resolution);
-  map->verify = grid != nullptr ? MakeVerifySample(full, params.verify)
-                                : MakeVerifyData(tree, full, params.verify);
+  map->verify = MakeVerifySample(full, params.verify);
+  if (grid == nullptr) map->verify.grid = MakeVerifyGrid(tree, params.verify);
   full.clear();
   full.shrink_to_fit();
   if (absl::Status stop = context.StopStatus("prepare"); !stop.ok()) return stop;
@@ -81,7 +81,9 @@ absl::StatusOr<std::unique_ptr<YawMap>> PrepareYawMap(const octomap::OcTree& tre
   ForEachFreeRun(tree, map->free_sample_cell,
                  [&](const FreeRun& run) { free_columns.Add(R, run); });
   map->free_columns_level = free_columns.Columns();
+  // The refinement takes a random subset of verify_level: ordered for lookups only after it.
   map->verify_level = Rotate(R, map->verify.sample);
+  OrderForLookups(&map->verify);
   map->centroid = Centroid(map->points);
   if (grid != nullptr) {
     map->verify.grid = grid->Take();
