@@ -225,6 +225,20 @@ StageOutcome CheckShiftedPoses(const DefaultPair& pair,
                  NotConstrainedMessage(pair, eig.eigenvectors().col(shifted->axis), why.str())};
 }
 
+// A wrong pose can pass the candidates' loose conflict limit on maps of open ground with little
+// structure (a 31 deg / 98 m wall pose on a campus pair, 9 % of its voxels in the other map's
+// free space); a right one, refined at full resolution, leaves almost no voxel in free space.
+StageOutcome CheckAcceptedConflict(const DefaultPair& pair, const Verification& v) {
+  const double limit = pair.params().verify.max_accepted_conflict_ratio;
+  const double worst = std::max(v.conflict_ratio_model, v.conflict_ratio_scene);
+  if (worst <= limit) return std::nullopt;
+  std::ostringstream why;
+  why.precision(3);
+  why << "the best pose puts " << worst * 100 << "% of a map's occupied voxels in the other's "
+      << "free space (at most " << limit * 100 << "% for an accepted pose)";
+  return Refusal{AlignReason::kNoOverlap, why.str()};
+}
+
 }  // namespace
 
 StageOutcome AcceptPose(const DefaultPair& pair, const Candidate& best, AlignResult* result) {
@@ -238,6 +252,7 @@ StageOutcome AcceptPose(const DefaultPair& pair, const Candidate& best, AlignRes
   // The scene is the smaller map.
   result->overlap = pose.verification.overlap_scene;
   result->information = PoseInformation(pair, pose);
+  if (StageOutcome refusal = CheckAcceptedConflict(pair, pose.verification)) return refusal;
   const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig(pose.translation_information);
   const std::optional<ShiftDrop> shifted = WeakestShiftDrop(pair, pose, eig);
   if (StageOutcome refusal = CheckConstraintRatio(pair, eig, shifted, result)) return refusal;

@@ -6,6 +6,7 @@ ParamTable VerifyParamTable(VerifyParams& v) {
   return {
       {"verify.max_points", &v.max_points, 100, 1e8},
       {"verify.max_conflict_ratio", &v.max_conflict_ratio, 0.0, 1.0},
+      {"verify.max_accepted_conflict_ratio", &v.max_accepted_conflict_ratio, 0.0, 1.0},
       {"verify.min_overlap_fraction", &v.min_overlap_fraction, 0.0, 1.0},
       {"verify.min_agree_voxels", &v.min_agree_voxels, 0, 1e9},
       {"verify.conflict_weight", &v.conflict_weight, 0.0, 1e3},

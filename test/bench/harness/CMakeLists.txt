@@ -36,7 +36,7 @@ endif()
 # Tests: the metric functions (hand-computed values), and the generator's truth and the scoring
 # tool (end to end on a 2-scenario mini suite of geb079 crops). atlas_add_test exists when test/ adds bench.
 set(atlas_bench_mini_suite ${CMAKE_CURRENT_SOURCE_DIR}/../suites/mini_test.json)
-foreach(name bench_metrics_test bench_generator_test submap_cuts_test)
+foreach(name bench_metrics_test bench_generator_test submap_cuts_test fresh_pairs_test)
   if(NOT EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${name}.cc)
     continue()
   endif()
@@ -52,6 +52,10 @@ foreach(name bench_metrics_test bench_generator_test submap_cuts_test)
     add_test(NAME ${name} COMMAND ${name})
   endif()
 endforeach()
+if(TARGET fresh_pairs_test)
+  target_compile_definitions(fresh_pairs_test
+    PRIVATE ATLAS_BENCH_SUITES_DIR="${CMAKE_CURRENT_SOURCE_DIR}/../suites")
+endif()
 if(TARGET bench_generator_test)
   target_compile_definitions(bench_generator_test PRIVATE
     ATLAS_BENCH_SCENARIOS_EXE="$<TARGET_FILE:atlas_bench_scenarios>"

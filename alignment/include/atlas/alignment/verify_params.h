@@ -8,8 +8,12 @@ namespace atlas::alignment {
 
 // Occupancy verification on the full-resolution octrees, both directions.
 struct VerifyParams {
-  int max_points = 60000;              // occupied voxels sampled per direction
-  double max_conflict_ratio = 0.10;    // conflict / (agree + conflict), each direction, at most
+  int max_points = 60000;            // occupied voxels sampled per direction
+  double max_conflict_ratio = 0.10;  // conflict / (agree + conflict), each direction, at most
+  // The same for the accepted pose, after the full-resolution refinement: right poses end under
+  // 0.01 there (0.03 at most over the benchmark suites), while a hypothesis a few centimetres off
+  // on 5 cm maps reaches 0.08 before it, so the tighter limit applies only at the end.
+  double max_accepted_conflict_ratio = 0.05;
   double min_overlap_fraction = 0.03;  // agreeing share of each map's sampled voxels, at least
   int min_agree_voxels = 300;          // agreeing voxels (full count estimate), each direction
   double conflict_weight = 3.0;        // score = agree share - weight * conflict share
