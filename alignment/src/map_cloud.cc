@@ -17,6 +17,17 @@ uint64_t KeyOf(const Eigen::Vector3f& p, double cell) {
   return PackCell(CellOf(p.x(), cell), CellOf(p.y(), cell), CellOf(p.z(), cell));
 }
 
+// The low 21 bits of v spread to every third bit.
+uint64_t SpreadBits(uint64_t v) {
+  v &= 0x1fffff;
+  v = (v | v << 32) & 0x1f00000000ffffULL;
+  v = (v | v << 16) & 0x1f0000ff0000ffULL;
+  v = (v | v << 8) & 0x100f00f00f00f00fULL;
+  v = (v | v << 4) & 0x10c30c30c30c30c3ULL;
+  v = (v | v << 2) & 0x1249249249249249ULL;
+  return v;
+}
+
 }  // namespace
 
 std::vector<Eigen::Vector3f> OccupiedVoxelCentres(const octomap::OcTree& tree) {
@@ -61,21 +72,6 @@ std::vector<Eigen::Vector3f> VoxelDownsample(const std::vector<Eigen::Vector3f>&
   for (const auto& [sum, count] : sums) out.push_back((sum / count).cast<float>());
   return out;
 }
-
-namespace {
-
-// The low 21 bits of v spread to every third bit.
-uint64_t SpreadBits(uint64_t v) {
-  v &= 0x1fffff;
-  v = (v | v << 32) & 0x1f00000000ffffULL;
-  v = (v | v << 16) & 0x1f0000ff0000ffULL;
-  v = (v | v << 8) & 0x100f00f00f00f00fULL;
-  v = (v | v << 4) & 0x10c30c30c30c30c3ULL;
-  v = (v | v << 2) & 0x1249249249249249ULL;
-  return v;
-}
-
-}  // namespace
 
 void SortAlongMortonCurve(std::vector<Eigen::Vector3f>* points, double cell) {
   if (points->empty()) return;

@@ -28,8 +28,10 @@ std::vector<Eigen::Vector3f> VoxelDownsample(const std::vector<Eigen::Vector3f>&
 
 // Reorders `points` along a Morton (Z-order) curve over cells of edge `cell` (metres): points
 // near each other in space end up near each other in the vector, so lookups of the points in
-// order, even after a rigid motion, touch memory in runs instead of at random.
-void SortAlongMortonCurve(std::vector<Eigen::Vector3f>* points, double cell);
+// order, even after a rigid motion, touch memory in runs instead of at random. Only the order
+// depends on the cell; the default is finer than any grid or hash cell that matters.
+inline constexpr double kMortonCell = 0.1;  // metres
+void SortAlongMortonCurve(std::vector<Eigen::Vector3f>* points, double cell = kMortonCell);
 
 // PCA normals from the neighbours within `radius` (metres). A normal is left zero when fewer
 // than `min_neighbours` are found or the neighbourhood is not planar (a line or a blob).

@@ -10,8 +10,6 @@
 namespace atlas::alignment {
 namespace {
 
-constexpr double kSampleSortCell = 0.1;  // metres; finer than any grid cell that matters
-
 // floor(a / 2^shift) for signed a.
 int64_t FloorShift(int64_t a, int shift) {
   return a >= 0 ? (a >> shift) : -((-a - 1) >> shift) - 1;
@@ -104,7 +102,7 @@ VerifyData MakeVerifySample(const std::vector<Eigen::Vector3f>& occupied,
   return data;
 }
 
-void OrderForLookups(VerifyData* data) { SortAlongMortonCurve(&data->sample, kSampleSortCell); }
+void OrderForLookups(VerifyData* data) { SortAlongMortonCurve(&data->sample); }
 
 VerifyData MakeVerifyData(const octomap::OcTree& tree, const std::vector<Eigen::Vector3f>& occupied,
                           const VerifyParams& params) {

@@ -12,8 +12,6 @@
 namespace atlas::alignment {
 namespace {
 
-constexpr double kSourceSortCell = 0.1;  // metres; only the order of the points depends on it
-
 int64_t CellOf(float v, double cell) { return static_cast<int64_t>(std::floor(v / cell)); }
 
 }  // namespace
@@ -161,7 +159,7 @@ IcpSource PointToPlaneIcp::SampleSource(const std::vector<Eigen::Vector3f>& sour
                                                shuffled.size() >> std::min<size_t>(finer, 8));
     sampled.levels.emplace_back(shuffled.begin(),
                                 shuffled.begin() + std::min(keep, shuffled.size()));
-    SortAlongMortonCurve(&sampled.levels.back(), kSourceSortCell);
+    SortAlongMortonCurve(&sampled.levels.back());
   }
   return sampled;
 }
@@ -194,7 +192,7 @@ IcpResult PointToPlaneIcp::RefineFine(const std::vector<Eigen::Vector3f>& source
                                       const Eigen::Isometry3d& T_target_source_initial,
                                       const StopPredicate& should_stop) const {
   std::vector<Eigen::Vector3f> sub = Subsample(source, 4 * static_cast<size_t>(params_.max_points));
-  SortAlongMortonCurve(&sub, kSourceSortCell);
+  SortAlongMortonCurve(&sub);
   return RunLevel(sub, *levels_.back(), T_target_source_initial, should_stop);
 }
 
