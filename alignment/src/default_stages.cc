@@ -16,6 +16,9 @@ DefaultPair::DefaultPair(const YawMap& scene, const YawMap& model, const YawSear
       model_(model),
       params_(params),
       context_(context),
+      distinct_translation_(std::max(params.verify.distinct_translation,
+                                     params.verify.distinct_translation_voxels *
+                                         std::max(scene.resolution, model.resolution))),
       verifier_(params.verify),
       scene_v_(scene.verify.view()),
       model_v_(model.verify.view()),
@@ -70,10 +73,8 @@ double DefaultPair::CentroidDistance(const Eigen::Isometry3d& a, const Eigen::Is
 }
 
 bool DefaultPair::SamePose(const Eigen::Isometry3d& a, const Eigen::Isometry3d& b) const {
-  const VerifyParams& v = params_.verify;
-  const double voxel = std::max(scene_.resolution, model_.resolution);
-  const double distinct = std::max(v.distinct_translation, v.distinct_translation_voxels * voxel);
-  return RotationErrorDeg(a, b) < v.distinct_rotation_deg && CentroidDistance(a, b) < distinct;
+  return RotationErrorDeg(a, b) < params_.verify.distinct_rotation_deg &&
+         CentroidDistance(a, b) < distinct_translation_;
 }
 
 namespace {

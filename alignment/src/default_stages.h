@@ -71,6 +71,9 @@ class DefaultPair {
   const YawMap& model_;
   const YawSearchParams& params_;
   const PipelineContext& context_;
+  // Centroid distance under which two poses are one: the metres or the voxels of the coarser
+  // map, whichever is more.
+  double distinct_translation_;
   OccupancyVerifier verifier_;
   VerifyMap scene_v_, model_v_;
   PointToPlaneIcp icp_;
